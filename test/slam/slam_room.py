@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from davinci.slam.grid import GridGeometry, empty_hit_offsets, empty_map
-from davinci.slam.occupancy import integrate_scan
+from davinci.slam.grid import GridGeometry
+from davinci.slam.occupancy import integrate_scans
 from davinci.slam.raycast import ray_buffer
+from davinci.slam.tiles import ParticleMaps
 
 ROOM = (0.0, 0.0, 6.0, 4.0)
 """A 6 m x 4 m box room; its corners pin down x, y and heading of a scan."""
@@ -26,27 +27,41 @@ def room_ranges(pose: np.ndarray, angles: np.ndarray = ANGLES) -> np.ndarray:
     return np.fmin(np.abs(tx), np.abs(ty))
 
 
-def room_map() -> tuple[np.ndarray, np.ndarray, GridGeometry]:
-    """(1, H, W) log-odds and (1, H, W, 2) hit offsets of ROOM from three exact scans."""
+def scan_into(
+    maps: ParticleMaps,
+    geometry: GridGeometry,
+    pose,
+    ranges,
+    angles,
+    cap: float = 30.0,
+    limit: int = LIMIT,
+    max_range: float = 80.0,
+) -> None:
+    """Map one scan from laser ``pose`` into every map of ``maps``."""
+    poses = np.tile(np.asarray(pose, dtype=np.float64), (len(maps), 1))
+    maps.reserve(len(maps) * maps.tables[0].size)
+    integrate_scans(
+        maps.tables,
+        maps.tiles,
+        maps.references,
+        maps.pool,
+        np.array(geometry.to_list()),
+        poses,
+        np.asarray(ranges, dtype=np.float64),
+        np.asarray(angles, dtype=np.float64),
+        max_range,
+        cap,
+        HIT,
+        MISS,
+        limit,
+        ray_buffer(cap, geometry.resolution),
+    )
+
+
+def room_map() -> tuple[ParticleMaps, GridGeometry]:
+    """One map of ROOM from three exact scans."""
     geometry = GridGeometry(-1.0, -1.0, RESOLUTION, 160, 120)
-    maps = empty_map(geometry)[None]
-    offsets = empty_hit_offsets(geometry)[None]
+    maps = ParticleMaps.empty(1, geometry)
     for pose in ([2.0, 2.0, 0.0], [3.0, 1.5, 2.5], [4.0, 2.5, -1.5]):
-        pose = np.array(pose)
-        integrate_scan(
-            maps[0],
-            offsets[0],
-            geometry.origin_x,
-            geometry.origin_y,
-            RESOLUTION,
-            pose,
-            room_ranges(pose),
-            ANGLES,
-            80.0,
-            30.0,
-            HIT,
-            MISS,
-            LIMIT,
-            ray_buffer(30.0, RESOLUTION),
-        )
-    return maps, offsets, geometry
+        scan_into(maps, geometry, pose, room_ranges(np.array(pose)), ANGLES)
+    return maps, geometry

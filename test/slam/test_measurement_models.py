@@ -20,14 +20,12 @@ def room():
 
 
 def field(room, pose):
-    maps, offsets, geometry = room
+    maps, geometry = room
     hits, directions = usable_beams(room_ranges(TRUE_POSE), ANGLES, 80.0, 30.0, 0)
     return likelihood_field_score(
-        maps[0],
-        offsets[0],
-        geometry.origin_x,
-        geometry.origin_y,
-        RESOLUTION,
+        maps.tables[0],
+        maps.tiles,
+        np.array(geometry.to_list()),
         np.asarray(pose),
         hits,
         directions,
@@ -64,13 +62,13 @@ def test_max_range_and_capped_beams_are_not_scored():
 
 
 def test_hill_climbing_recovers_the_true_pose_from_an_odometry_error(room):
-    maps, offsets, geometry = room
+    maps, geometry = room
     hits, directions = usable_beams(room_ranges(TRUE_POSE), ANGLES, 80.0, 30.0, 0)
     for offset in OFFSETS:
         matched, score = hill_climb(
-            maps[0],
-            offsets[0],
-            np.array(geometry.to_list()[:3]),
+            maps.tables[0],
+            maps.tiles,
+            np.array(geometry.to_list()),
             TRUE_POSE + offset,
             np.zeros(3),
             hits,
@@ -85,14 +83,13 @@ def test_hill_climbing_recovers_the_true_pose_from_an_odometry_error(room):
 
 
 def test_map_correlation_peaks_at_the_true_pose_and_is_a_correlation(room):
-    maps, _, geometry = room
+    maps, geometry = room
 
     def rho(pose):
         return map_correlation(
-            maps[0],
-            geometry.origin_x,
-            geometry.origin_y,
-            RESOLUTION,
+            maps.tables[0],
+            maps.tiles,
+            np.array(geometry.to_list()),
             np.asarray(pose),
             room_ranges(TRUE_POSE),
             ANGLES,

@@ -1,12 +1,11 @@
 """Ray casting and the inverse range-sensor model on small grids."""
 
 import numpy as np
+from slam_room import HIT, MISS, scan_into
 
-from davinci.slam.grid import GridGeometry, regrid
-from davinci.slam.occupancy import integrate_scan
-from davinci.slam.raycast import ray_buffer, trace_cells
-
-HIT, MISS, LIMIT = 9, -1, 120
+from davinci.slam.grid import HIT_X, LOG_ODDS, GridGeometry
+from davinci.slam.raycast import trace_cells
+from davinci.slam.tiles import ParticleMaps
 
 
 def cells(start, end, width=20, height=20):
@@ -41,27 +40,13 @@ def test_a_ray_leaving_the_grid_stops_at_the_border():
 
 
 def scan_grid(*readings, max_range=80.0, cap=3.0):
-    grid = np.zeros((50, 50), dtype=np.int8)
-    offsets = np.zeros((50, 50, 3), dtype=np.int8)
+    geometry = GridGeometry(0.0, 0.0, 0.1, 50, 50)
+    maps = ParticleMaps.empty(1, geometry)
     # Laser in the middle of cell (10, 25) looking along +x, one beam.
     pose = np.array([1.05, 2.55, 0.0])
-    integrate_scan(
-        grid,
-        offsets,
-        0.0,
-        0.0,
-        0.1,
-        pose,
-        np.array(readings),
-        np.zeros(len(readings)),
-        max_range,
-        cap,
-        HIT,
-        MISS,
-        LIMIT,
-        ray_buffer(cap, 0.1),
-    )
-    return grid[25], offsets[25]
+    scan_into(maps, geometry, pose, readings, np.zeros(len(readings)), cap, max_range=max_range)
+    cells = maps.dense(0, geometry)[25]
+    return cells[:, LOG_ODDS], cells[:, HIT_X:]
 
 
 def test_a_return_frees_the_cells_before_it_and_marks_its_endpoint():
@@ -91,35 +76,25 @@ def test_a_return_beyond_the_cap_is_treated_as_no_return():
 
 
 def test_log_odds_saturate_at_the_limit():
-    grid = np.zeros((5, 30), dtype=np.int8)
-    offsets = np.zeros((5, 30, 3), dtype=np.int8)
+    geometry = GridGeometry(0.0, 0.0, 0.1, 30, 5)
+    maps = ParticleMaps.empty(1, geometry)
     for _ in range(30):
-        integrate_scan(
-            grid,
-            offsets,
-            0.0,
-            0.0,
-            0.1,
-            np.array([0.05, 0.25, 0.0]),
-            np.array([1.0]),
-            np.array([0.0]),
-            80.0,
-            30.0,
-            HIT,
-            MISS,
-            50,
-            ray_buffer(30.0, 0.1),
-        )
+        scan_into(maps, geometry, [0.05, 0.25, 0.0], [1.0], [0.0], limit=50)
+    grid = maps.dense(0, geometry)[..., LOG_ODDS]
     assert grid[2, 10] == 50
     assert grid[2, 0] == -30  # 30 misses of -1, below the limit
 
 
 def test_growing_a_grid_keeps_every_cell_where_it_was_in_the_world():
-    old = GridGeometry(0.0, 0.0, 0.1, 10, 10)
-    cells = np.arange(100, dtype=np.int8).reshape(10, 10)
+    old = GridGeometry(0.0, 0.0, 0.1, 32, 32)
+    maps = ParticleMaps.empty(1, old)
+    scan_into(maps, old, [1.05, 2.55, 0.0], [1.02], [0.0])
+    before = maps.dense(0, old)
     new = old.grown_to_cover(np.array([[-1.0, 2.0]]), margin=0.5)
-    assert new.origin_x < -1.0 and new.width > 10
-    grown = regrid(cells, old, new)
-    column, row = new.cells_of(np.array([[0.35, 0.75]]))[0]
-    assert grown[row, column] == cells[7, 3]
-    assert grown.astype(int).sum() == cells.astype(int).sum()
+    assert new.origin_x < -1.0 and new.width > 32
+    assert round((new.origin_x - old.origin_x) / 0.1) % 16 == 0  # grown by whole tiles
+    maps.regrown(old, new)
+    after = maps.dense(0, new)
+    column, row = new.cells_of(np.array([[2.07, 2.55]]))[0]
+    assert after[row, column, LOG_ODDS] == HIT
+    assert after.astype(int).sum() == before.astype(int).sum()

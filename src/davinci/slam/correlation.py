@@ -17,16 +17,16 @@ import math
 import numpy as np
 from numba import njit
 
-from davinci.slam.grid import LOG_ODDS_SCALE
+from davinci.slam.grid import LOG_ODDS, LOG_ODDS_SCALE
 from davinci.slam.raycast import cell_of, trace_cells
+from davinci.slam.tiles import cell_value
 
 
 @njit(cache=True)
 def map_correlation(
-    grid: np.ndarray,
-    origin_x: float,
-    origin_y: float,
-    resolution: float,
+    table: np.ndarray,
+    tiles: np.ndarray,
+    lattice: np.ndarray,
     laser_pose: np.ndarray,
     ranges: np.ndarray,
     angles: np.ndarray,
@@ -34,8 +34,10 @@ def map_correlation(
     range_cap: float,
     cells: np.ndarray,
 ) -> float:
-    """Correlation coefficient rho between the scan's local map and the grid (in [-1, 1])."""
-    height, width = grid.shape
+    """Correlation coefficient rho between the scan's local map and one particle's map (tile
+    ``table``; ``lattice`` = origin x, y, resolution, width, height), in [-1, 1]."""
+    origin_x, origin_y, resolution = lattice[0], lattice[1], lattice[2]
+    width, height = int(lattice[3]), int(lattice[4])
     start_column, start_row = cell_of(laser_pose[0], laser_pose[1], origin_x, origin_y, resolution)
     count = 0
     sum_map = sum_local = sum_map2 = sum_local2 = sum_product = 0.0
@@ -56,7 +58,8 @@ def map_correlation(
         )
         for index in range(traced):
             local = 1.0 if (reached and is_return and index == traced - 1) else 0.0
-            value = grid[cells[index, 1], cells[index, 0]] / LOG_ODDS_SCALE
+            stored = cell_value(table, tiles, cells[index, 1], cells[index, 0], LOG_ODDS)
+            value = stored / LOG_ODDS_SCALE
             occupancy = 1.0 - 1.0 / (1.0 + math.exp(value))
             count += 1
             sum_map += occupancy

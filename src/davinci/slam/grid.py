@@ -1,28 +1,33 @@
 """Occupancy grids in log-odds: lattice geometry, fixed-point storage, growing with the data.
 
-Maps are stored as int8 log-odds in units of 1/LOG_ODDS_SCALE (Probabilistic Robotics Sec. 9.2
-keeps l = log(p / (1 - p)); fixed point takes a quarter of float32's memory and packs well into task
-records). Beside each map, every cell keeps the mean position of the beam endpoints that hit it
-(int8 x, y offsets from the cell centre, in 1/HIT_OFFSET_SCALE cells, and the number of hits
-averaged), as GMapping does: it gives the scan matcher sub-cell precision at a coarse resolution.
-Array index [row, column] = [y, x], row 0 at the origin's y (as nav_msgs/OccupancyGrid).
+A cell holds CHANNELS int8 values. Its log-odds, in units of 1/LOG_ODDS_SCALE (Probabilistic
+Robotics Sec. 9.2 keeps l = log(p / (1 - p)); fixed point takes a quarter of float32's memory and
+packs well into task records). Beside it, the mean position of the beam endpoints that hit the
+cell (x, y offsets from the cell centre, in 1/HIT_OFFSET_SCALE cells) and the number of hits
+averaged, as GMapping keeps them: they give the scan matcher sub-cell precision at a coarse
+resolution. Array index [row, column] = [y, x], row 0 at the origin's y (as nav_msgs/OccupancyGrid).
+Grids grow by whole tiles of TILE x TILE cells, the unit in which particles share their maps
+(davinci.slam.tiles).
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable
 from dataclasses import dataclass
 
 import numpy as np
-from numba.typed import List
 
 LOG_ODDS_SCALE = 10.0
 """Stored value = round(log-odds * LOG_ODDS_SCALE): 0.1 steps, +-12.7 at most in int8."""
 HIT_OFFSET_SCALE = 250.0
 """Stored hit offset = round(offset in cells * HIT_OFFSET_SCALE), offset in [-0.5, 0.5]."""
-HIT_X, HIT_Y, HIT_COUNT = 0, 1, 2
-"""Channels of the hit arrays (..., 3): mean offset x, mean offset y, hits averaged (0: none)."""
+LOG_ODDS, HIT_X, HIT_Y, HIT_COUNT = 0, 1, 2, 3
+"""Channels of a cell: log-odds, mean hit offset x, mean hit offset y, hits averaged (0: none)."""
+CHANNELS = 4
+TILE_SHIFT = 4
+TILE = 1 << TILE_SHIFT
+"""Cells per side of a tile. 16 x 16 x 4 channels = 1 KiB: small enough that a scan copies
+little of a shared map, large enough that a particle's tile table stays tiny."""
 
 GROWTH_MARGIN = 2.0
 """Metres added beyond the data whenever a grid must grow: growing stays rare (a few dozen times
@@ -73,11 +78,13 @@ class GridGeometry:
         )
 
     def grown_to_cover(self, points: np.ndarray, margin: float = GROWTH_MARGIN) -> GridGeometry:
-        """The smallest grid on this lattice covering this one and ``points`` plus ``margin``."""
+        """The smallest grid on this lattice covering this one and ``points`` plus ``margin``,
+        grown by whole tiles."""
         pad = math.ceil(margin / self.resolution)
         cells = self.cells_of(points)
-        low = np.minimum(cells.min(axis=0) - pad, 0)
-        high = np.maximum(cells.max(axis=0) + pad + 1, [self.width, self.height])
+        low = np.minimum((cells.min(axis=0) - pad) // TILE * TILE, 0)
+        high = -(-(cells.max(axis=0) + pad + 1) // TILE) * TILE  # rounded up
+        high = np.maximum(high, [self.width, self.height])
         return GridGeometry(
             self.origin_x + int(low[0]) * self.resolution,
             self.origin_y + int(low[1]) * self.resolution,
@@ -114,35 +121,6 @@ class GridGeometry:
     def from_list(cls, values: list[float] | np.ndarray) -> GridGeometry:
         ox, oy, resolution, width, height = (float(v) for v in values)
         return cls(ox, oy, resolution, int(width), int(height))
-
-
-def empty_map(geometry: GridGeometry) -> np.ndarray:
-    """An unknown (log-odds 0) map, shape (height, width) int8."""
-    return np.zeros(geometry.shape, dtype=np.int8)
-
-
-def empty_hit_offsets(geometry: GridGeometry) -> np.ndarray:
-    """Mean hit offsets of a map without any hit, shape (height, width, 3) int8."""
-    return np.zeros((*geometry.shape, 3), dtype=np.int8)
-
-
-def particle_list(per_particle: Iterable[np.ndarray]) -> List:
-    """A numba typed list of per-particle cell arrays, which the hot loops take as they take a
-    stacked (K, H, W, ...) array. Each particle's cells are their own allocation, so that growing
-    or replacing one map never needs a second copy of all of them in memory."""
-    return List(np.ascontiguousarray(cells) for cells in per_particle)
-
-
-def regrid(cells: np.ndarray, old: GridGeometry, new: GridGeometry) -> np.ndarray:
-    """Copy one particle's per-cell array (H, W, ...) into the larger grid ``new``.
-
-    New cells are zero, "unknown" in every per-cell array (log-odds 0, no hit). np.zeros leaves
-    the pages of never-touched cells unallocated until written.
-    """
-    grown = np.zeros((*new.shape, *cells.shape[2:]), dtype=cells.dtype)
-    column, row = old.offset_in(new)
-    grown[row : row + old.height, column : column + old.width] = cells
-    return grown
 
 
 def occupancy_probability(fixed_log_odds: np.ndarray) -> np.ndarray:

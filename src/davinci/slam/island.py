@@ -10,19 +10,11 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from numba.typed import List
 
 from davinci.io import Scan
 from davinci.slam.config import SlamConfig
 from davinci.slam.correlation import map_correlation
-from davinci.slam.grid import (
-    GridGeometry,
-    empty_hit_offsets,
-    empty_map,
-    particle_list,
-    regrid,
-    to_fixed_log_odds,
-)
+from davinci.slam.grid import TILE, GridGeometry, to_fixed_log_odds
 from davinci.slam.likelihood_field import usable_beams
 from davinci.slam.motion import sample_motion_model_odometry, wrap_angle
 from davinci.slam.occupancy import integrate_scans
@@ -34,6 +26,7 @@ from davinci.slam.resampling import (
     normalized_weights,
 )
 from davinci.slam.scan_matcher import match_particles, weigh_particles
+from davinci.slam.tiles import ParticleMaps, table_shape
 
 CORRELATION_FLOOR = 1e-6
 """max(rho, 0) of eq. 6.37, floored so that one bad scan does not make a weight exactly zero."""
@@ -49,11 +42,8 @@ class Island:
     """(K,) log importance weights since the last resampling."""
     accumulated: np.ndarray
     """(K,) summed log-likelihood along each particle's path: what the reducer ranks by."""
-    maps: List | None
-    """K (H, W) int8 fixed-point log-odds maps on ``geometry`` (a typed list, see
-    davinci.slam.grid.particle_list); None until the first scan is mapped."""
-    hit_offsets: List | None
-    """K (H, W, 3) int8 mean hit positions and hit counts (see davinci.slam.grid)."""
+    maps: ParticleMaps | None
+    """The K particles' maps on ``geometry``, sharing tiles; None until the first scan is mapped."""
     geometry: GridGeometry | None
     """None until the first scan is mapped."""
     trajectories: np.ndarray
@@ -69,7 +59,6 @@ class Island:
             log_weights=np.zeros(count),
             accumulated=np.zeros(count),
             maps=None,
-            hit_offsets=None,
             geometry=None,
             trajectories=np.zeros((count, 0, 3)),
         )
@@ -137,10 +126,7 @@ class IslandFilter:
         else:
             seed = GridGeometry(*island.poses[0, :2], config.resolution, 1, 1)
             island.geometry = seed.grown_to_cover(self._mapped_endpoints(scan))
-        island.maps = particle_list(empty_map(island.geometry) for _ in range(len(island)))
-        island.hit_offsets = particle_list(
-            empty_hit_offsets(island.geometry) for _ in range(len(island))
-        )
+        island.maps = ParticleMaps.empty(len(island), island.geometry)
 
     def _propose_and_weigh(self, scan: Scan) -> np.ndarray:
         """Move the particles to their proposal poses; return the scan's log-likelihood for each."""
@@ -153,8 +139,8 @@ class IslandFilter:
         if config.scan_matching:
             self._match(scan)
         return weigh_particles(
-            island.maps,
-            island.hit_offsets,
+            island.maps.tables,
+            island.maps.tiles,
             self._lattice(),
             island.poses,
             self.laser_offset,
@@ -171,8 +157,8 @@ class IslandFilter:
             scan.ranges, scan.angles, self.max_range, config.range_cap, config.beam_skip
         )
         matched, scores = match_particles(
-            island.maps,
-            island.hit_offsets,
+            island.maps.tables,
+            island.maps.tiles,
             self._lattice(),
             island.poses,
             self.laser_offset,
@@ -190,20 +176,20 @@ class IslandFilter:
         island.poses[:, 2] = wrap_angle(island.poses[:, 2])
 
     def _lattice(self) -> np.ndarray:
-        """(origin x, origin y, resolution) of the island's grid, as the numba kernels take it."""
-        return np.array(self.island.geometry.to_list()[:3])
+        """(origin x, origin y, resolution, width, height) of the island's grid, as the numba
+        kernels take it."""
+        return np.array(self.island.geometry.to_list())
 
     def _correlation_log_likelihoods(self, scan: Scan) -> np.ndarray:
         island = self.island
-        geometry = island.geometry
+        lattice = self._lattice()
         laser_poses = laser_poses_of(island.poses, self.laser_offset)
         rho = np.array(
             [
                 map_correlation(
-                    island.maps[particle],
-                    geometry.origin_x,
-                    geometry.origin_y,
-                    geometry.resolution,
+                    island.maps.tables[particle],
+                    island.maps.tiles,
+                    lattice,
                     laser_poses[particle],
                     scan.ranges,
                     scan.angles,
@@ -228,18 +214,17 @@ class IslandFilter:
             endpoints = self._mapped_endpoints(scan)
             if not island.geometry.covers(endpoints):
                 grown = island.geometry.grown_to_cover(endpoints)
-                for cells in (island.maps, island.hit_offsets):
-                    for particle in range(len(island)):  # one at a time: no second set in memory
-                        cells[particle] = regrid(cells[particle], island.geometry, grown)
+                island.maps.regrown(island.geometry, grown)
                 island.geometry = grown
-        geometry = island.geometry
+        laser_poses = laser_poses_of(island.poses, self.laser_offset)
+        island.maps.reserve(len(island) * self._tiles_within_reach(laser_poses))
         integrate_scans(
-            island.maps,
-            island.hit_offsets,
-            geometry.origin_x,
-            geometry.origin_y,
-            geometry.resolution,
-            laser_poses_of(island.poses, self.laser_offset),
+            island.maps.tables,
+            island.maps.tiles,
+            island.maps.references,
+            island.maps.pool,
+            self._lattice(),
+            laser_poses,
             scan.ranges,
             scan.angles,
             self.max_range,
@@ -248,6 +233,18 @@ class IslandFilter:
             self.miss,
             self.limit,
             self.cells,
+        )
+
+    def _tiles_within_reach(self, laser_poses: np.ndarray) -> int:
+        """Bound on the tiles one particle's map update can write: those of the grid within the
+        mapping range of any of the laser poses."""
+        geometry, reach = self.island.geometry, self.config.range_cap
+        low = geometry.cells_of(laser_poses[:, :2].min(axis=0) - reach) // TILE
+        high = geometry.cells_of(laser_poses[:, :2].max(axis=0) + reach) // TILE
+        rows, columns = table_shape(geometry)
+        return int(
+            (min(high[1], rows - 1) - max(low[1], 0) + 1)
+            * (min(high[0], columns - 1) - max(low[0], 0) + 1)
         )
 
     def _resample_if_degenerate(self) -> None:
@@ -261,7 +258,6 @@ class IslandFilter:
         for source, target in zip(sources, targets, strict=True):
             for array in (island.poses, island.accumulated, island.trajectories):
                 array[target] = array[source]
-            for cells in (island.maps, island.hit_offsets):
-                cells[target][...] = cells[source]  # in place: the dead particle's memory
+            island.maps.copy_particle(source, target)
         island.log_weights[:] = 0.0
         island.resample_count += 1

@@ -19,7 +19,8 @@ import math
 import numpy as np
 from numba import njit
 
-from davinci.slam.grid import HIT_COUNT, HIT_OFFSET_SCALE
+from davinci.slam.grid import HIT_COUNT, HIT_OFFSET_SCALE, HIT_X, HIT_Y, LOG_ODDS
+from davinci.slam.tiles import TILE_MASK, TILE_SHIFT, cell_value
 
 FREE_STEP_CELLS = math.sqrt(2.0)
 """How far before the endpoint (in cells) the "beam came through free space" cell is looked at."""
@@ -40,11 +41,9 @@ def usable_beams(
 
 @njit(cache=True)
 def likelihood_field_score(
-    grid: np.ndarray,
-    offsets: np.ndarray,
-    origin_x: float,
-    origin_y: float,
-    resolution: float,
+    table: np.ndarray,
+    tiles: np.ndarray,
+    lattice: np.ndarray,
     laser_pose: np.ndarray,
     hits: np.ndarray,
     directions: np.ndarray,
@@ -54,8 +53,11 @@ def likelihood_field_score(
     likelihood_sigma: float,
     null_log_likelihood: float,
 ) -> tuple[float, float, int]:
-    """(match score, log-likelihood, beams with an obstacle found) of a scan at ``laser_pose``."""
-    height, width = grid.shape
+    """(match score, log-likelihood, beams with an obstacle found) of a scan at ``laser_pose``
+    on one particle's map (tile ``table``; ``lattice`` = origin x, y, resolution, width, height).
+    """
+    origin_x, origin_y, resolution = lattice[0], lattice[1], lattice[2]
+    width, height = int(lattice[3]), int(lattice[4])
     cos, sin = math.cos(laser_pose[2]), math.sin(laser_pose[2])
     free_back = FREE_STEP_CELLS * resolution
     score = 0.0
@@ -75,21 +77,28 @@ def likelihood_field_score(
             if row < 0 or row >= height:
                 continue
             for column in range(hit_column - kernel, hit_column + kernel + 1):
-                if column < 0 or column >= width or grid[row, column] <= occupied_above:
+                if column < 0 or column >= width:
+                    continue
+                # tiles.cell_value written out: a call per cell would double the matcher's time.
+                tile = table[row >> TILE_SHIFT, column >> TILE_SHIFT]
+                in_row, in_column = row & TILE_MASK, column & TILE_MASK
+                if tiles[tile, in_row, in_column, LOG_ODDS] <= occupied_above:
                     continue
                 before_row, before_column = row + free_row, column + free_column
                 if (
                     0 <= before_row < height
                     and 0 <= before_column < width
-                    and grid[before_row, before_column] > occupied_above
+                    and cell_value(table, tiles, before_row, before_column, LOG_ODDS)
+                    > occupied_above
                 ):
                     continue
                 # Distance to the cell's mean hit position, or its centre if it has none.
                 cx = origin_x + (column + 0.5) * resolution - hx
                 cy = origin_y + (row + 0.5) * resolution - hy
-                if offsets[row, column, HIT_COUNT] > 0:
-                    cx += offsets[row, column, 0] * resolution / HIT_OFFSET_SCALE
-                    cy += offsets[row, column, 1] * resolution / HIT_OFFSET_SCALE
+                if tiles[tile, in_row, in_column, HIT_COUNT] > 0:
+                    scale = resolution / HIT_OFFSET_SCALE
+                    cx += tiles[tile, in_row, in_column, HIT_X] * scale
+                    cy += tiles[tile, in_row, in_column, HIT_Y] * scale
                 best = min(best, cx * cx + cy * cy)
         if best < math.inf:
             score += math.exp(-best / sigma)

@@ -9,11 +9,12 @@ from the global particle set (low-variance resampling over all islands).
 Records (see :mod:`davinci.slam.records`):
 
 - ``map_task``: meta ``config, pass_index, island_index, window [start, stop), scan_count``;
-  arrays, for passes after the first: ``poses (K,3) accumulated (K,) maps (K,H,W) int8
-  hit_offsets (K,H,W,3) int8 geometry (5,) trajectories (K,start,3) last_odom (3,)``.
+  arrays, for passes after the first: ``poses (K,3) accumulated (K,) tables (K,rows,columns)
+  int32 tiles (N,16,16,4) int8 geometry (5,) trajectories (K,start,3) last_odom (3,)`` (the maps
+  as tile tables into the tiles they use, see davinci.slam.tiles).
 - ``island``: meta as the task plus ``resample_count, neff_history, filter_seconds``; arrays
-  ``poses log_weights accumulated geometry last_odom`` for all K particles, and ``maps``,
-  ``hit_offsets`` and ``trajectories`` for all of them if another pass follows, else only for the
+  ``poses log_weights accumulated geometry last_odom`` for all K particles, and ``tables``,
+  ``tiles`` and ``trajectories`` for all of them if another pass follows, else only for the
   island's best.
 - ``reduction``: meta ``pass_index, final, best {island, particle, accumulated}, islands [stats]``;
   arrays ``trajectory (stop,3) map (H,W) int8 geometry (5,)`` of the best particle, and
@@ -34,10 +35,11 @@ import numpy as np
 
 from davinci.io import ScanStream
 from davinci.slam.config import SlamConfig
-from davinci.slam.grid import GridGeometry, particle_list, regrid
+from davinci.slam.grid import LOG_ODDS, GridGeometry
 from davinci.slam.island import Island, IslandFilter
 from davinci.slam.records import decode_record, encode_record
 from davinci.slam.resampling import low_variance_resample, normalized_weights
+from davinci.slam.tiles import ParticleMaps, compact, concatenate, dense_cells, regrid_tables
 
 Progress = Callable[[int], None]
 """Called with the number of scans just processed."""
@@ -80,14 +82,15 @@ def plan_first_pass(config: SlamConfig, scan_count: int) -> list[bytes]:
 
 
 def _island_arrays(island: Island, keep: np.ndarray) -> dict[str, np.ndarray]:
+    tables, tiles = island.maps.to_tiles(keep)
     return {
         "poses": island.poses,
         "log_weights": island.log_weights,
         "accumulated": island.accumulated,
         "geometry": np.array(island.geometry.to_list()),
         "last_odom": island.last_odom,
-        "maps": np.stack([island.maps[particle] for particle in keep]),
-        "hit_offsets": np.stack([island.hit_offsets[particle] for particle in keep]),
+        "tables": tables,
+        "tiles": tiles,
         "trajectories": island.trajectories[keep],
     }
 
@@ -107,8 +110,7 @@ def run_map_task(record: bytes, scans: ScanStream, progress: Progress | None = N
             poses=arrays["poses"].copy(),
             log_weights=np.zeros(len(arrays["poses"])),
             accumulated=arrays["accumulated"].copy(),
-            maps=particle_list(arrays["maps"]),
-            hit_offsets=particle_list(arrays["hit_offsets"]),
+            maps=ParticleMaps.from_tiles(arrays["tables"], arrays["tiles"]),
             geometry=GridGeometry.from_list(arrays["geometry"]),
             trajectories=arrays["trajectories"],
             last_odom=arrays["last_odom"],
@@ -162,15 +164,12 @@ def _reseed(
     def gathered(name: str) -> np.ndarray:
         return np.concatenate([arrays[name] for _, arrays in islands])
 
-    def gathered_cells(name: str) -> np.ndarray:
-        return np.concatenate(
-            [
-                np.stack([regrid(cells, geometry, union) for cells in arrays[name]])
-                for (_, arrays), geometry in zip(islands, geometries, strict=True)
-            ]
-        )
-
-    maps, hit_offsets = gathered_cells("maps"), gathered_cells("hit_offsets")
+    tables, tiles = concatenate(
+        [
+            (regrid_tables(arrays["tables"], geometry, union), arrays["tiles"])
+            for (_, arrays), geometry in zip(islands, geometries, strict=True)
+        ]
+    )
     weights = normalized_weights(
         gathered("log_weights"), 1.0 / (config.observation_gain * config.particles)
     )
@@ -186,14 +185,15 @@ def _reseed(
         mine = chosen[first : first + size]
         first += size
         meta = _task_meta(config, pass_index + 1, island_index, scan_count)
+        my_tables, my_tiles = compact(tables[mine], tiles)
         records.append(
             encode_record(
                 meta,
                 {
                     "poses": poses[mine],
                     "accumulated": accumulated[mine],
-                    "maps": maps[mine],
-                    "hit_offsets": hit_offsets[mine],
+                    "tables": my_tables,
+                    "tiles": my_tiles,
                     "geometry": np.array(union.to_list()),
                     "trajectories": trajectories[mine],
                     "last_odom": islands[0][1]["last_odom"],
@@ -227,7 +227,11 @@ def run_reduce(records: list[bytes]) -> bytes:
     final = bool(first_meta["final"])
     arrays = {
         "trajectory": best_arrays["trajectories"][slot],
-        "map": best_arrays["maps"][slot],
+        "map": dense_cells(
+            best_arrays["tables"][slot],
+            best_arrays["tiles"],
+            GridGeometry.from_list(best_arrays["geometry"]),
+        )[..., LOG_ODDS],
         "geometry": best_arrays["geometry"],
     }
     if not final:

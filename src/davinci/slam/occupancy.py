@@ -14,8 +14,9 @@ import math
 import numpy as np
 from numba import njit
 
-from davinci.slam.grid import HIT_COUNT, HIT_OFFSET_SCALE
+from davinci.slam.grid import HIT_COUNT, HIT_OFFSET_SCALE, HIT_X, LOG_ODDS
 from davinci.slam.raycast import cell_of, trace_cells
+from davinci.slam.tiles import TILE_MASK, TILE_SHIFT, own_tile
 
 HIT_MEAN_WINDOW = 16
 """A cell's mean hit position is the exact mean of its first hits, then a running mean of about
@@ -23,29 +24,29 @@ this many (a weight of 1/16 still moves the int8 mean by 1.6 mm steps at 0.05 m 
 
 
 @njit(cache=True)
-def _add_clamped(grid: np.ndarray, row: int, column: int, delta: int, limit: int) -> None:
-    value = grid[row, column] + delta
-    grid[row, column] = max(-limit, min(limit, value))
+def _add_log_odds(tiles: np.ndarray, tile: int, row: int, column: int, delta: int, limit: int):
+    value = tiles[tile, row, column, LOG_ODDS] + delta
+    tiles[tile, row, column, LOG_ODDS] = max(-limit, min(limit, value))
 
 
 @njit(cache=True)
-def _add_hit(offsets: np.ndarray, row: int, column: int, x: float, y: float) -> None:
+def _add_hit(tiles: np.ndarray, tile: int, row: int, column: int, x: float, y: float) -> None:
     """Fold the endpoint (x, y), in cells from the cell's centre, into its mean hit position."""
-    count = min(offsets[row, column, HIT_COUNT] + 1, HIT_MEAN_WINDOW)
+    count = min(tiles[tile, row, column, HIT_COUNT] + 1, HIT_MEAN_WINDOW)
     for axis, value in ((0, x), (1, y)):
         scaled = max(-125.0, min(125.0, value * HIT_OFFSET_SCALE))
-        old = offsets[row, column, axis]
-        offsets[row, column, axis] = math.floor(old + (scaled - old) / count + 0.5)
-    offsets[row, column, HIT_COUNT] = count
+        old = tiles[tile, row, column, HIT_X + axis]
+        tiles[tile, row, column, HIT_X + axis] = math.floor(old + (scaled - old) / count + 0.5)
+    tiles[tile, row, column, HIT_COUNT] = count
 
 
 @njit(cache=True)
 def integrate_scan(
-    grid: np.ndarray,
-    offsets: np.ndarray,
-    origin_x: float,
-    origin_y: float,
-    resolution: float,
+    table: np.ndarray,
+    tiles: np.ndarray,
+    references: np.ndarray,
+    pool: np.ndarray,
+    lattice: np.ndarray,
     laser_pose: np.ndarray,
     ranges: np.ndarray,
     angles: np.ndarray,
@@ -56,8 +57,12 @@ def integrate_scan(
     limit: int,
     cells: np.ndarray,
 ) -> None:
-    """Update one (H, W) int8 log-odds grid and its (H, W, 2) hit offsets with one scan."""
-    height, width = grid.shape
+    """Update one particle's map (tile ``table``, see davinci.slam.tiles) with one scan.
+
+    ``lattice`` is (origin x, origin y, resolution, width, height) of the grid.
+    """
+    origin_x, origin_y, resolution = lattice[0], lattice[1], lattice[2]
+    width, height = int(lattice[3]), int(lattice[4])
     start_column, start_row = cell_of(laser_pose[0], laser_pose[1], origin_x, origin_y, resolution)
     for beam in range(ranges.shape[0]):
         reading = ranges[beam]
@@ -71,26 +76,33 @@ def integrate_scan(
             start_column, start_row, end_column, end_row, width, height, cells
         )
         free_count = count - 1 if reached and is_return else count
-        for index in range(free_count):
-            _add_clamped(grid, cells[index, 1], cells[index, 0], miss, limit)
-        if free_count < count:
-            _add_clamped(grid, end_row, end_column, hit, limit)
-            _add_hit(
-                offsets,
-                end_row,
-                end_column,
-                (end_x - origin_x) / resolution - end_column - 0.5,
-                (end_y - origin_y) / resolution - end_row - 0.5,
-            )
+        for index in range(count):
+            row, column = cells[index, 1], cells[index, 0]
+            tile = table[row >> TILE_SHIFT, column >> TILE_SHIFT]
+            if references[tile] != 1:  # shared (or the unknown tile): copy on write
+                tile = own_tile(table, row, column, tiles, references, pool)
+            in_row, in_column = row & TILE_MASK, column & TILE_MASK
+            if index < free_count:
+                _add_log_odds(tiles, tile, in_row, in_column, miss, limit)
+            else:
+                _add_log_odds(tiles, tile, in_row, in_column, hit, limit)
+                _add_hit(
+                    tiles,
+                    tile,
+                    in_row,
+                    in_column,
+                    (end_x - origin_x) / resolution - end_column - 0.5,
+                    (end_y - origin_y) / resolution - end_row - 0.5,
+                )
 
 
 @njit(cache=True)
 def integrate_scans(
-    maps: np.ndarray,
-    hit_offsets: np.ndarray,
-    origin_x: float,
-    origin_y: float,
-    resolution: float,
+    tables: np.ndarray,
+    tiles: np.ndarray,
+    references: np.ndarray,
+    pool: np.ndarray,
+    lattice: np.ndarray,
     laser_poses: np.ndarray,
     ranges: np.ndarray,
     angles: np.ndarray,
@@ -101,14 +113,17 @@ def integrate_scans(
     limit: int,
     cells: np.ndarray,
 ) -> None:
-    """Update every particle's map (K of them) with the same scan seen from its own laser pose."""
-    for particle in range(len(maps)):
+    """Update every particle's map (K tables) with the same scan seen from its own laser pose.
+
+    The pool must have room for the tiles this copies (ParticleMaps.reserve).
+    """
+    for particle in range(tables.shape[0]):
         integrate_scan(
-            maps[particle],
-            hit_offsets[particle],
-            origin_x,
-            origin_y,
-            resolution,
+            tables[particle],
+            tiles,
+            references,
+            pool,
+            lattice,
             laser_poses[particle],
             ranges,
             angles,

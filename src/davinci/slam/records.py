@@ -2,7 +2,7 @@
 
 A record is a NumPy ``.npz`` archive written with ``np.savez_compressed`` (ZIP, deflate = zlib):
 one member ``meta`` holds UTF-8 JSON (kind, pass, island, config, statistics), the others are
-plain arrays (poses float64, maps int8 log-odds, ...). It is read with ``allow_pickle=False``,
+plain arrays (poses float64, map tiles int8, ...). It is read with ``allow_pickle=False``,
 so a record can carry no code, and any NumPy on any machine can open it.
 """
 
@@ -16,8 +16,8 @@ from typing import Any
 
 import numpy as np
 
-FORMAT_VERSION = 2
-"""2: hit arrays carry a hit count channel (x, y, count)."""
+FORMAT_VERSION = 3
+"""3: particle maps travel as tile tables and the tiles they use (davinci.slam.tiles)."""
 
 
 class RecordError(ValueError):

@@ -26,14 +26,12 @@ def _laser_pose(pose: np.ndarray, offset: np.ndarray, out: np.ndarray) -> np.nda
 
 
 @njit(cache=True)
-def _score(grid, hit_offsets, geometry, pose, laser_offset, hits, directions, params, laser):
+def _score(table, tiles, lattice, pose, laser_offset, hits, directions, params, laser):
     kernel, occupied_above, sigma, likelihood_sigma, null_ll = params
     return likelihood_field_score(
-        grid,
-        hit_offsets,
-        geometry[0],
-        geometry[1],
-        geometry[2],
+        table,
+        tiles,
+        lattice,
         _laser_pose(pose, laser_offset, laser),
         hits,
         directions,
@@ -47,13 +45,13 @@ def _score(grid, hit_offsets, geometry, pose, laser_offset, hits, directions, pa
 
 @njit(cache=True)
 def hill_climb(
-    grid, hit_offsets, geometry, start, laser_offset, hits, directions, params, steps, refinements
+    table, tiles, lattice, start, laser_offset, hits, directions, params, steps, refinements
 ):
     """Best pose found from ``start`` and its match score (Grisetti's ScanMatcher::optimize)."""
     laser = np.empty(3)
     current = start.copy()
     current_score = _score(
-        grid, hit_offsets, geometry, current, laser_offset, hits, directions, params, laser
+        table, tiles, lattice, current, laser_offset, hits, directions, params, laser
     )[0]
     linear, angular = steps[0], steps[1]
     best_score = -1.0
@@ -72,9 +70,9 @@ def hill_climb(
             axis, sign = move // 2, 1.0 if move % 2 == 0 else -1.0
             candidate[axis] += sign * (angular if axis == 2 else linear)
             score = _score(
-                grid,
-                hit_offsets,
-                geometry,
+                table,
+                tiles,
+                lattice,
                 candidate,
                 laser_offset,
                 hits,
@@ -91,7 +89,7 @@ def hill_climb(
 
 @njit(cache=True)
 def match_particles(
-    maps, hit_offsets, geometry, poses, laser_offset, hits, directions, params, steps, refinements
+    tables, tiles, lattice, poses, laser_offset, hits, directions, params, steps, refinements
 ):
     """Hill-climb every particle against its own map; returns (matched poses, match scores)."""
     count = poses.shape[0]
@@ -99,9 +97,9 @@ def match_particles(
     scores = np.empty(count)
     for particle in range(count):
         matched[particle], scores[particle] = hill_climb(
-            maps[particle],
-            hit_offsets[particle],
-            geometry,
+            tables[particle],
+            tiles,
+            lattice,
             poses[particle],
             laser_offset,
             hits,
@@ -114,15 +112,15 @@ def match_particles(
 
 
 @njit(cache=True)
-def weigh_particles(maps, hit_offsets, geometry, poses, laser_offset, hits, directions, params):
+def weigh_particles(tables, tiles, lattice, poses, laser_offset, hits, directions, params):
     """Log-likelihood of the scan for every particle at its pose, without matching."""
     log_likelihoods = np.empty(poses.shape[0])
     laser = np.empty(3)
     for particle in range(poses.shape[0]):
         log_likelihoods[particle] = _score(
-            maps[particle],
-            hit_offsets[particle],
-            geometry,
+            tables[particle],
+            tiles,
+            lattice,
             poses[particle],
             laser_offset,
             hits,

@@ -1,0 +1,219 @@
+"""The particles' maps as copy-on-write tiles, shared between particles (GMapping's map patches).
+
+Resampling copies particles, and a copy's map is at first its parent's. Instead of K full grids,
+the maps of an island are tiles of TILE x TILE cells in one pool, and each particle has a table
+of the tiles its map is made of. Copying a particle copies its table; a tile shared by several
+particles is duplicated only when one of them writes into it. An island's maps then cost one
+map plus what each particle changed since its lineage split from the others, not K maps (Grisetti
+et al. 2007, Sec. V; GMapping keeps reference-counted patches the same way).
+
+Each cell holds CHANNELS int8 values (see davinci.slam.grid): log-odds, the mean hit offset x, y
+and the number of hits averaged. Tile UNKNOWN (index 0 of every pool) is all zero and shared by
+every map wherever nothing was written: reading a cell never needs a branch, and writing into
+an unknown tile is copy on write like writing into any shared tile.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+from davinci.slam.grid import CHANNELS, TILE, TILE_SHIFT, GridGeometry
+
+TILE_MASK = TILE - 1
+UNKNOWN = 0
+"""The all-zero tile; its reference count is EVERYONE, never counted up or down."""
+EVERYONE = 2**30
+FREE_COUNT, HIGH_WATER, FREE_STACK = 0, 1, 2
+"""Layout of ParticleMaps.pool, one int64 array so that the numba kernels can update it."""
+MIN_CAPACITY = 65536
+"""Tiles (64 MiB) of address space a pool starts with at least; only tiles written take memory."""
+
+
+def table_shape(geometry: GridGeometry) -> tuple[int, int]:
+    """(rows, columns) of tiles covering the grid."""
+    return (math.ceil(geometry.height / TILE), math.ceil(geometry.width / TILE))
+
+
+@njit(cache=True)
+def cell_value(table: np.ndarray, tiles: np.ndarray, row: int, column: int, channel: int) -> int:
+    """One channel of cell (row, column) of the map ``table`` (a cell inside the grid)."""
+    return tiles[
+        table[row >> TILE_SHIFT, column >> TILE_SHIFT], row & TILE_MASK, column & TILE_MASK, channel
+    ]
+
+
+@njit(cache=True)
+def own_tile(
+    table: np.ndarray,
+    row: int,
+    column: int,
+    tiles: np.ndarray,
+    references: np.ndarray,
+    pool: np.ndarray,
+) -> int:
+    """Give the map ``table`` its own copy of the shared tile holding cell (row, column) (copy
+    on write); returns the copy's index.
+
+    Kernels call it only when the tile's reference count is not 1, testing that inline: numba
+    makes a call on every cell cost about ten times the cell update itself.
+    """
+    tile_row, tile_column = row >> TILE_SHIFT, column >> TILE_SHIFT
+    shared = table[tile_row, tile_column]
+    if pool[FREE_COUNT] > 0:
+        pool[FREE_COUNT] -= 1
+        fresh = pool[FREE_STACK + pool[FREE_COUNT]]
+    else:
+        fresh = pool[HIGH_WATER]
+        pool[HIGH_WATER] += 1
+    tiles[fresh] = tiles[shared]
+    if shared != UNKNOWN:
+        references[shared] -= 1
+    references[fresh] = 1
+    table[tile_row, tile_column] = fresh
+    return fresh
+
+
+@njit(cache=True)
+def _share(table: np.ndarray, references: np.ndarray) -> None:
+    for tile in table.ravel():
+        if tile != UNKNOWN:
+            references[tile] += 1
+
+
+@njit(cache=True)
+def _release(table: np.ndarray, references: np.ndarray, pool: np.ndarray) -> None:
+    for tile in table.ravel():
+        if tile != UNKNOWN:
+            references[tile] -= 1
+            if references[tile] == 0:
+                pool[FREE_STACK + pool[FREE_COUNT]] = tile
+                pool[FREE_COUNT] += 1
+
+
+@dataclass
+class ParticleMaps:
+    """K particle maps over one grid: tile tables into a shared, reference-counted tile pool."""
+
+    tables: np.ndarray
+    """(K, tile rows, tile columns) int32 tile indices."""
+    tiles: np.ndarray
+    """(capacity, TILE, TILE, CHANNELS) int8. np.zeros leaves never-used tiles unallocated."""
+    references: np.ndarray
+    """(capacity,) int32: how many tables hold each tile (0: free or never used)."""
+    pool: np.ndarray
+    """(2 + capacity,) int64: free tile count, high-water mark, then the stack of free tiles."""
+
+    @classmethod
+    def empty(cls, count: int, geometry: GridGeometry) -> ParticleMaps:
+        """``count`` maps of nothing but unknown cells."""
+        tables = np.full((count, *table_shape(geometry)), UNKNOWN, np.int32)
+        return cls.from_tiles(tables, _zero_tiles(1))
+
+    @classmethod
+    def from_tiles(cls, tables: np.ndarray, tiles: np.ndarray) -> ParticleMaps:
+        """Maps from ``tables`` into ``tiles`` as :func:`compact` gives them: tile 0 unknown,
+        every other tile used by some table."""
+        tables = np.ascontiguousarray(tables, dtype=np.int32)
+        if len(tiles) == 0 or tiles[UNKNOWN].any():
+            raise ValueError("tile 0 of a map's tiles must be the unknown (all-zero) tile")
+        if tables.size and (tables.min() < 0 or tables.max() >= len(tiles)):
+            raise ValueError(f"tile tables index outside the {len(tiles)} tiles given")
+        references = np.bincount(tables.ravel(), minlength=len(tiles)).astype(np.int32)
+        if np.any(references[1:] == 0):
+            raise ValueError("tile pool holds tiles no table uses")
+        references[UNKNOWN] = EVERYONE
+        # Room for every particle to own one full map before the pool must grow.
+        capacity = max(len(tiles), tables[0].size * len(tables), MIN_CAPACITY)
+        maps = cls(tables, _zero_tiles(capacity), np.zeros(capacity, np.int32), _pool(capacity))
+        maps.tiles[: len(tiles)] = tiles
+        maps.references[: len(tiles)] = references
+        maps.pool[HIGH_WATER] = len(tiles)
+        return maps
+
+    def __len__(self) -> int:
+        return len(self.tables)
+
+    @property
+    def tiles_in_use(self) -> int:
+        """Tiles held by some map, the unknown tile included."""
+        return int(self.pool[HIGH_WATER] - self.pool[FREE_COUNT])
+
+    def reserve(self, tiles: int) -> None:
+        """Make sure ``tiles`` more tiles can be written before the kernels next run."""
+        capacity = len(self.tiles)
+        available = capacity - self.pool[HIGH_WATER] + self.pool[FREE_COUNT]
+        if available >= tiles:
+            return
+        grown = capacity + max(tiles - available, capacity // 2)
+        used = int(self.pool[HIGH_WATER])
+        pool_tiles, references, pool = _zero_tiles(grown), np.zeros(grown, np.int32), _pool(grown)
+        pool_tiles[:used] = self.tiles[:used]
+        references[:capacity] = self.references
+        pool[: len(self.pool)] = self.pool
+        self.tiles, self.references, self.pool = pool_tiles, references, pool
+
+    def copy_particle(self, source: int, target: int) -> None:
+        """Make ``target``'s map ``source``'s (shared until either writes)."""
+        _share(self.tables[source], self.references)
+        _release(self.tables[target], self.references, self.pool)
+        self.tables[target] = self.tables[source]
+
+    def regrown(self, old: GridGeometry, new: GridGeometry) -> None:
+        """Place the maps in the larger grid ``new``; the new cells are unknown."""
+        self.tables = regrid_tables(self.tables, old, new)
+
+    def dense(self, particle: int, geometry: GridGeometry) -> np.ndarray:
+        """The particle's map as one (H, W, CHANNELS) int8 array."""
+        return dense_cells(self.tables[particle], self.tiles, geometry)
+
+    def to_tiles(self, particles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(tables, tiles) of ``particles`` with only the tiles they use: what a record carries."""
+        return compact(self.tables[particles], self.tiles)
+
+
+def regrid_tables(tables: np.ndarray, old: GridGeometry, new: GridGeometry) -> np.ndarray:
+    """Tile tables (K, rows, columns) of grid ``old`` placed in the larger grid ``new``, whose
+    origin is ``old``'s moved by whole tiles; the new tiles are unknown."""
+    column, row = old.offset_in(new)
+    if column % TILE or row % TILE:
+        raise ValueError(f"grid moved by ({column}, {row}) cells, not by whole {TILE}-cell tiles")
+    grown = np.full((len(tables), *table_shape(new)), UNKNOWN, np.int32)
+    rows, columns = tables.shape[1:]
+    grown[:, row // TILE : row // TILE + rows, column // TILE : column // TILE + columns] = tables
+    return grown
+
+
+def compact(tables: np.ndarray, tiles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(tables, tiles) renumbered to hold only the tiles the tables use, the unknown tile first."""
+    used = np.union1d([UNKNOWN], tables)
+    return np.searchsorted(used, tables).astype(np.int32), tiles[used]
+
+
+def concatenate(parts: list[tuple[np.ndarray, np.ndarray]]) -> tuple[np.ndarray, np.ndarray]:
+    """One (tables, tiles) pair from several compact ones with the same table shape (the
+    islands' maps): one unknown tile, then each part's other tiles."""
+    tables, offset = [], 0
+    for part_tables, part_tiles in parts:
+        tables.append(np.where(part_tables == UNKNOWN, UNKNOWN, part_tables + offset))
+        offset += len(part_tiles) - 1
+    tiles = [_zero_tiles(1)] + [part_tiles[1:] for _, part_tiles in parts]
+    return np.concatenate(tables).astype(np.int32), np.concatenate(tiles)
+
+
+def dense_cells(table: np.ndarray, tiles: np.ndarray, geometry: GridGeometry) -> np.ndarray:
+    """One map (a tile table into ``tiles``) as a (H, W, CHANNELS) int8 array."""
+    rows, columns = table.shape
+    cells = tiles[table].transpose(0, 2, 1, 3, 4).reshape(rows * TILE, columns * TILE, CHANNELS)
+    return cells[: geometry.height, : geometry.width]
+
+
+def _zero_tiles(count: int) -> np.ndarray:
+    return np.zeros((count, TILE, TILE, CHANNELS), np.int8)
+
+
+def _pool(capacity: int) -> np.ndarray:
+    return np.zeros(FREE_STACK + capacity, np.int64)

@@ -1,0 +1,96 @@
+"""Particle maps as shared copy-on-write tiles: sharing, copying on write, freeing, records."""
+
+import numpy as np
+import pytest
+from slam_room import ANGLES, room_ranges, scan_into
+
+from davinci.slam.grid import LOG_ODDS, GridGeometry
+from davinci.slam.tiles import ParticleMaps, compact, concatenate
+
+GEOMETRY = GridGeometry(-1.0, -1.0, 0.05, 160, 120)
+POSE = np.array([2.0, 2.0, 0.0])
+
+
+def mapped(count: int) -> ParticleMaps:
+    """``count`` maps, particle 0 holding one scan of the room, the others still unknown."""
+    one = ParticleMaps.empty(1, GEOMETRY)
+    scan_into(one, GEOMETRY, POSE, room_ranges(POSE), ANGLES)
+    tables, tiles = one.to_tiles(np.array([0]))
+    maps = ParticleMaps.from_tiles(
+        np.concatenate([tables, np.zeros_like(tables).repeat(count - 1, 0)]), tiles
+    )
+    return maps
+
+
+def test_copies_share_every_tile_until_one_of_them_writes():
+    maps = mapped(4)
+    one_map = maps.tiles_in_use
+    for target in (1, 2, 3):
+        maps.copy_particle(0, target)
+    assert maps.tiles_in_use == one_map  # four particles, one map's memory
+    before = maps.dense(0, GEOMETRY).copy()
+    pose = np.array([4.0, 1.0, np.pi])
+    ranges = np.full(5, 1.0)
+    # Particle 2 alone sees a short scan; only the tiles it touches are copied.
+    single = ParticleMaps(maps.tables[2:3], maps.tiles, maps.references, maps.pool)
+    scan_into(single, GEOMETRY, pose, ranges, np.zeros(5))
+    maps.tables[2] = single.tables[0]
+    np.testing.assert_array_equal(maps.dense(0, GEOMETRY), before)
+    np.testing.assert_array_equal(maps.dense(3, GEOMETRY), before)
+    changed = maps.dense(2, GEOMETRY)[..., LOG_ODDS] != before[..., LOG_ODDS]
+    assert changed.sum() == 21  # 20 cells freed and one hit, 1 m at 0.05 m
+    assert 0 < maps.tiles_in_use - one_map <= 3  # a 1 m beam crosses at most 3 tiles
+
+
+def test_tiles_of_replaced_maps_are_freed_and_reused():
+    maps = mapped(2)
+    scan_into(maps, GEOMETRY, POSE, room_ranges(POSE), ANGLES)  # both write: particle 1 its own
+    two_maps = maps.tiles_in_use
+    for _ in range(20):
+        maps.copy_particle(0, 1)
+        scan_into(maps, GEOMETRY, POSE, room_ranges(POSE), ANGLES)
+        assert maps.tiles_in_use == two_maps
+    assert maps.pool[1] <= two_maps + 1  # the high-water mark did not creep up
+
+
+def test_records_carry_only_the_tiles_their_particles_use():
+    maps = mapped(3)
+    maps.copy_particle(0, 1)
+    tables, tiles = maps.to_tiles(np.array([1, 2]))
+    assert len(tiles) == maps.tiles_in_use  # particle 2 is all unknown: no tile of its own
+    again = ParticleMaps.from_tiles(tables, tiles)
+    np.testing.assert_array_equal(again.dense(0, GEOMETRY), maps.dense(1, GEOMETRY))
+    assert not again.dense(1, GEOMETRY).any()
+
+
+def test_islands_concatenate_into_one_pool():
+    first, second = mapped(2), ParticleMaps.empty(1, GEOMETRY)
+    scan_into(second, GEOMETRY, [3.0, 1.5, 2.5], room_ranges(np.array([3.0, 1.5, 2.5])), ANGLES)
+    tables, tiles = concatenate([first.to_tiles(np.arange(2)), second.to_tiles(np.arange(1))])
+    together = ParticleMaps.from_tiles(tables, tiles)
+    np.testing.assert_array_equal(together.dense(0, GEOMETRY), first.dense(0, GEOMETRY))
+    np.testing.assert_array_equal(together.dense(2, GEOMETRY), second.dense(0, GEOMETRY))
+    _, again_tiles = compact(tables[[2]], tiles)
+    assert len(again_tiles) == second.tiles_in_use
+
+
+def test_a_full_pool_grows_and_keeps_its_tiles():
+    maps = mapped(1)
+    before = maps.dense(0, GEOMETRY).copy()
+    capacity = len(maps.tiles)
+    maps.reserve(capacity * 2)
+    assert len(maps.tiles) >= capacity * 2
+    np.testing.assert_array_equal(maps.dense(0, GEOMETRY), before)
+
+
+@pytest.mark.parametrize(
+    ("tables", "tiles", "problem"),
+    [
+        (np.zeros((1, 2, 2)), np.ones((1, 16, 16, 4), np.int8), "tile 0"),
+        (np.full((1, 2, 2), 5), np.zeros((2, 16, 16, 4), np.int8), "outside the 2 tiles"),
+        (np.zeros((1, 2, 2)), np.zeros((2, 16, 16, 4), np.int8), "no table uses"),
+    ],
+)
+def test_inconsistent_tile_records_are_refused(tables, tiles, problem):
+    with pytest.raises(ValueError, match=problem):
+        ParticleMaps.from_tiles(tables, tiles)
