@@ -22,11 +22,10 @@ from davinci.io.trajectory import read_trajectory
 
 DATASETS = Path(__file__).resolve().parents[4] / "shared" / "datasets" / "intel"
 INTEL_LOG = DATASETS / "intel-raw.clf"
+SEEDS_30 = range(10)
 RUNS = [
     ("rbpf", 1, 0, 0),
-    ("rbpf", 30, 0, 0),
-    ("rbpf", 30, 1, 0),
-    ("rbpf", 30, 2, 0),
+    *(("rbpf", 30, seed, 0) for seed in SEEDS_30),
     ("rbpf", 30, 0, 1),
     ("rbpf", 100, 0, 0),
     ("rbpf", 100, 0, 1),
@@ -34,8 +33,9 @@ RUNS = [
     ("faithful", 30, 0, 0),
     ("faithful", 100, 0, 0),
 ]
-"""(mode, particles, seed, beam skip): 30 particles with several seeds (the accuracy claim is per
-seed), and the faster matching on every second beam."""
+"""(mode, particles, seed, beam skip): 30 particles with ten seeds (the accuracy claim is per
+seed, and the ATE varies from seed to seed), and the faster matching on every second beam."""
+ATE_TARGET = 0.12
 RESOLUTION = 0.05
 TARGETS = "30 particles <= 25 s, 100 particles <= 85 s, peak RSS <= 512 MiB at 100 particles"
 
@@ -137,13 +137,26 @@ def run_one(mode: str, particles: int, seed: int, skip: int, out: Path) -> dict[
     }
 
 
+def seed_spread(ates: list[float]) -> str:
+    """One line on how the 30-particle ATE spreads over the seeds."""
+    ordered = sorted(ates)
+    passing = sum(ate <= ATE_TARGET for ate in ordered)
+    return (
+        f"30 particles over seeds {SEEDS_30.start}-{SEEDS_30.stop - 1}: ATE median "
+        f"{ordered[len(ordered) // 2]:.3f} m, range {ordered[0]:.3f}-{ordered[-1]:.3f} m, "
+        f"{passing} of {len(ordered)} seeds <= {ATE_TARGET} m."
+    )
+
+
 def run() -> str:
-    rows = []
+    rows, ates_30 = [], []
     with tempfile.TemporaryDirectory() as scratch:
         for mode, particles, seed, skip in RUNS:
             out = Path(scratch) / f"{mode}-{particles}-{seed}-{skip}"
             figures = run_one(mode, particles, seed, skip, out)
             print(mode, particles, seed, skip, figures, flush=True)
+            if (mode, particles, skip) == ("rbpf", 30, 0):
+                ates_30.append(figures["ate"])
             rows.append(
                 f"| {mode} | {particles} | {seed} | {skip} | "
                 f"{figures['wall']:.1f} | {figures['cpu']:.1f} | "
@@ -173,5 +186,5 @@ def run() -> str:
         f"{MEMORY_POLL_SECONDS} s). Accuracy on the 92 Kümmerle relations and ATE against "
         "intel-reference.txt (GMapping: 0.027-0.033 m, 0.50-0.58 deg, ATE 0.07-0.11 m with 30 "
         f"particles; 50 s / 167 s). Targets: {TARGETS}.\n\n"
-        f"{table}\n\nSee docs/slam.md for where the time goes."
+        f"{table}\n\n{seed_spread(ates_30)} See docs/slam.md for where the time goes."
     )

@@ -39,8 +39,7 @@ def copy_plan(indices: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(sources, targets) so that ``x[targets] = x[sources]`` turns x into x[indices], reordered.
 
     A survivor keeps its own slot; the extra copies of multiply drawn particles go to the slots of
-    the particles that died. This lets resampling copy only the maps that change, with no second
-    set of maps in memory.
+    the particles that died. This lets resampling touch only the particles that change.
     """
     count = len(indices)
     survivors, copies = np.unique(indices, return_counts=True)
