@@ -3,10 +3,10 @@
 Intel at 0.05 m (GMapping's resolution), 30 particles, rbpf, every scan: the Kümmerle relations
 and ATE against intel-reference.txt. Issue target: <= 0.035 m, <= 0.6 deg, ATE <= 0.12 m (GMapping
 0.027-0.033 m, 0.50-0.58 deg, ATE 0.07-0.11 m). Measured with the defaults, seeds 0 / 1 / 2:
-0.022 / 0.025 / 0.025 m, 0.35 / 0.41 / 0.39 deg, ATE 0.093 / 0.066 / 0.164 m. The relations are
+0.024 / 0.021 / 0.028 m, 0.45 / 0.42 / 0.43 deg, ATE 0.093 / 0.069 / 0.168 m. The relations are
 met for every seed tried; the ATE against GMapping's own trajectory (itself 0.036 m, 0.51 deg
-on the relations) is not for seed 2, which departs from it in one part of the building while
-scoring as well as the others on the relations: see docs/slam.md.
+on the relations) is met by 9 of seeds 0-9, not by seed 2, which departs from it in one part of
+the building while scoring as well as the others on the relations: see docs/slam.md.
 
 Simulator: corridor loop with strong odometry drift, ATE against the simulator's ground truth
 (0.03 m measured).

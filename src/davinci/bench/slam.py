@@ -11,6 +11,7 @@ from __future__ import annotations
 import json
 import os
 import resource
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -143,7 +144,7 @@ def seed_spread(ates: list[float]) -> str:
     passing = sum(ate <= ATE_TARGET for ate in ordered)
     return (
         f"30 particles over seeds {SEEDS_30.start}-{SEEDS_30.stop - 1}: ATE median "
-        f"{ordered[len(ordered) // 2]:.3f} m, range {ordered[0]:.3f}-{ordered[-1]:.3f} m, "
+        f"{statistics.median(ordered):.3f} m, range {ordered[0]:.3f}-{ordered[-1]:.3f} m, "
         f"{passing} of {len(ordered)} seeds <= {ATE_TARGET} m."
     )
 
