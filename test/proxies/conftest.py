@@ -55,17 +55,19 @@ def recording(bag_path: Path, topics: list[str]) -> Iterator[None]:
         start_new_session=True,
     )  # fmt: skip
     close_bags = f"/collector_{robot}/close_bags"
+    store = open_store("local", root=state / "store")
     try:
         rospy.wait_for_service(close_bags, timeout=WAIT_S)
         yield
         for topic in topics:  # the recorder subscribes to a robot's topics once they appear
             wait_until(lambda t=topic: _recorder_subscribed(t), f"the recorder on {topic}")
         assert rospy.ServiceProxy(close_bags, Trigger)().success
+        # Listed before the collector stops: it records on into a next bag, which a slow machine
+        # fills with a few messages and the shutdown pushes too.
+        records = store.list(robot=robot)
     finally:
         os.killpg(collector.pid, signal.SIGINT)
         collector.wait(timeout=WAIT_S)
-    store = open_store("local", root=state / "store")
-    records = store.list(robot=robot)
     assert len(records) == 1, records
     store.fetch(records[0].bag_id, bag_path)
 
