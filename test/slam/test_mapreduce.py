@@ -30,6 +30,20 @@ def test_same_seed_gives_the_same_trajectory_whatever_the_pool_size(intel_prefix
     assert not np.array_equal(other_seed.trajectory, serial.trajectory)
 
 
+def test_threads_sharing_one_island_give_the_same_trajectory(intel_prefix):
+    config = SlamConfig(**dict(SMALL, tasks=1, particles=5))
+    (task,) = plan_first_pass(config, len(intel_prefix))
+    alone = decode_record(run_map_task(task, intel_prefix, threads=1), "island")
+    shared = decode_record(run_map_task(task, intel_prefix, threads=2), "island")
+    uneven = decode_record(run_map_task(task, intel_prefix, threads=3), "island")
+    for name in ("poses", "accumulated", "trajectories", "tables", "tiles"):
+        np.testing.assert_array_equal(alone[1][name], shared[1][name])
+        np.testing.assert_array_equal(alone[1][name], uneven[1][name])
+    # The local backend gives a lone task both cores as threads: still the same run.
+    pooled = run_mapping(intel_prefix, config, get_backend("local", workers=2))
+    np.testing.assert_array_equal(pooled.trajectory[:, 1:], alone[1]["trajectories"][0])
+
+
 def test_the_result_has_one_pose_per_scan_and_a_report(intel_prefix):
     counted = []
     result = run_mapping(

@@ -178,8 +178,8 @@ def run() -> str:
     return (
         "## FastSLAM on Intel (910 scans, 2650 s of log)\n\n"
         f"`davinci map intel-raw.clf --resolution {RESOLUTION} --seed S --beam-skip B`, local "
-        "backend, default 2 map tasks (rbpf) / one per particle (faithful), one pass, 2 worker "
-        "processes. Wall time includes process start, log parsing and writing the outputs; "
+        "backend, default one map task whose particles the 2 cores share as threads (rbpf) / one "
+        "per particle on 2 worker processes (faithful), one pass. Wall time includes process start, log parsing and writing the outputs; "
         "CPU s is user + system time of the run's processes; load is the 1-minute load average "
         "when the run started (2 cores: above 2 means other jobs shared them); peak RSS is the "
         "largest single process (the parent or one map task worker), peak total the largest sum "

@@ -19,7 +19,11 @@ class SlamConfig:
 
     mode: str = "rbpf"
     particles: int = 30
-    tasks: int = 2
+    tasks: int = 1
+    """Map tasks (islands) per pass. One island keeps all particles resampling together: on
+    Intel two islands of 15 left a heavier ATE tail (max 0.296 m over 24 seeds, against 0.128 m
+    for one of 30; docs/slam.md). The local backend shares a lone task's particles between the
+    cores as threads; more tasks spread a run over a cluster's nodes."""
     passes: int = 1
     seed: int = 0
     resolution: float = 0.10

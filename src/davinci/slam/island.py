@@ -7,6 +7,10 @@ then resample (here adaptively, when N_eff falls below a threshold, with low var
 
 from __future__ import annotations
 
+import itertools
+import os
+from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -27,6 +31,17 @@ from davinci.slam.resampling import (
 )
 from davinci.slam.scan_matcher import match_particles, weigh_particles
 from davinci.slam.tiles import ParticleMaps, table_shape
+
+_thread_pools: dict[tuple[int, int], ThreadPoolExecutor] = {}
+
+
+def _thread_pool(threads: int) -> ThreadPoolExecutor:
+    """This process's pool of ``threads`` threads (a forked child makes its own)."""
+    key = (os.getpid(), threads)
+    if key not in _thread_pools:
+        _thread_pools[key] = ThreadPoolExecutor(threads, thread_name_prefix="island")
+    return _thread_pools[key]
+
 
 CORRELATION_FLOOR = 1e-6
 """max(rho, 0) of eq. 6.37, floored so that one bad scan does not make a weight exactly zero."""
@@ -77,7 +92,13 @@ class IslandFilter:
         max_range: float,
         laser_offset: np.ndarray,
         rng: np.random.Generator,
+        threads: int = 1,
     ) -> None:
+        """``threads`` share the scan matching and weighing of the particles (numba kernels that
+        release the GIL); the result does not depend on how many there are."""
+        if threads < 1:
+            raise ValueError(f"threads must be >= 1, got {threads}")
+        self.threads = threads
         self.island = island
         self.config = config
         self.max_range = max_range
@@ -130,7 +151,7 @@ class IslandFilter:
 
     def _propose_and_weigh(self, scan: Scan) -> np.ndarray:
         """Move the particles to their proposal poses; return the scan's log-likelihood for each."""
-        island, config = self.island, self.config
+        config = self.config
         if config.mode == "faithful":
             return self._correlation_log_likelihoods(scan)
         hits, directions = usable_beams(
@@ -138,16 +159,7 @@ class IslandFilter:
         )
         if config.scan_matching:
             self._match(scan)
-        return weigh_particles(
-            island.maps.tables,
-            island.maps.tiles,
-            self._lattice(),
-            island.poses,
-            self.laser_offset,
-            hits,
-            directions,
-            self.match_params,
-        )
+        return self._over_particles(weigh_particles, hits, directions, self.match_params)
 
     def _match(self, scan: Scan) -> None:
         """Move each particle to its scan-matched pose (the proposal's mode); a particle whose
@@ -156,17 +168,8 @@ class IslandFilter:
         hits, directions = usable_beams(
             scan.ranges, scan.angles, self.max_range, config.range_cap, config.beam_skip
         )
-        matched, scores = match_particles(
-            island.maps.tables,
-            island.maps.tiles,
-            self._lattice(),
-            island.poses,
-            self.laser_offset,
-            hits,
-            directions,
-            self.match_params,
-            self.steps,
-            config.refinements,
+        matched, scores = self._over_particles(
+            match_particles, hits, directions, self.match_params, self.steps, config.refinements
         )
         if config.proposal_sigma_xy > 0 or config.proposal_sigma_theta > 0:
             spread = np.array([config.proposal_sigma_xy] * 2 + [config.proposal_sigma_theta])
@@ -174,6 +177,32 @@ class IslandFilter:
         accepted = scores > 0.0
         island.poses[accepted] = matched[accepted]
         island.poses[:, 2] = wrap_angle(island.poses[:, 2])
+
+    def _over_particles(self, kernel: Callable, *arguments: object):
+        """``kernel(tables, tiles, lattice, poses, laser_offset, *arguments)`` for all particles,
+        in ``threads`` runs over contiguous slices of them, with the outputs joined."""
+        island = self.island
+        tables, tiles, lattice = island.maps.tables, island.maps.tiles, self._lattice()
+        if self.threads == 1:
+            return kernel(tables, tiles, lattice, island.poses, self.laser_offset, *arguments)
+        bounds = np.linspace(0, len(island), self.threads + 1).astype(int)
+        runs = [
+            _thread_pool(self.threads).submit(
+                kernel,
+                tables[start:stop],
+                tiles,
+                lattice,
+                island.poses[start:stop],
+                self.laser_offset,
+                *arguments,
+            )
+            for start, stop in itertools.pairwise(bounds)
+            if stop > start
+        ]
+        outputs = [run.result() for run in runs]
+        if isinstance(outputs[0], tuple):
+            return tuple(np.concatenate(parts) for parts in zip(*outputs, strict=True))
+        return np.concatenate(outputs)
 
     def _lattice(self) -> np.ndarray:
         """(origin x, origin y, resolution, width, height) of the island's grid, as the numba

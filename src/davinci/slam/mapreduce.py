@@ -95,8 +95,13 @@ def _island_arrays(island: Island, keep: np.ndarray) -> dict[str, np.ndarray]:
     }
 
 
-def run_map_task(record: bytes, scans: ScanStream, progress: Progress | None = None) -> bytes:
-    """Run one island's filter over its window of ``scans``; returns the ``island`` record."""
+def run_map_task(
+    record: bytes, scans: ScanStream, progress: Progress | None = None, threads: int = 1
+) -> bytes:
+    """Run one island's filter over its window of ``scans``; returns the ``island`` record.
+
+    ``threads`` share the island's scan matching (the record it returns does not depend on it).
+    """
     meta, arrays = decode_record(record, "map_task")
     config = SlamConfig.from_dict(meta["config"])
     pass_index, island_index = meta["pass_index"], meta["island_index"]
@@ -122,7 +127,9 @@ def run_map_task(record: bytes, scans: ScanStream, progress: Progress | None = N
     island.trajectories = np.zeros((len(island), stop, 3))
     island.trajectories[:, : history.shape[1]] = history
     rng = island_rng(config, pass_index, island_index)
-    island_filter = IslandFilter(island, config, scans.max_range, scans.laser_offset, rng)
+    island_filter = IslandFilter(
+        island, config, scans.max_range, scans.laser_offset, rng, threads=threads
+    )
     began = time.perf_counter()
     for index in range(start, stop):
         island_filter.process(scans[index], index)

@@ -87,7 +87,7 @@ def hill_climb(
     return current, current_score
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def match_particles(
     tables, tiles, lattice, poses, laser_offset, hits, directions, params, steps, refinements
 ):
@@ -111,7 +111,7 @@ def match_particles(
     return matched, scores
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def weigh_particles(tables, tiles, lattice, poses, laser_offset, hits, directions, params):
     """Log-likelihood of the scan for every particle at its pose, without matching."""
     log_likelihoods = np.empty(poses.shape[0])
