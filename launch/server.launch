@@ -12,7 +12,7 @@
   <arg name="rebuild_after_min" default="0" doc="periodic rebuilds (0 = only on request)"/>
   <arg name="particles" default="30"/>
   <arg name="mode" default="rbpf"/>
-  <arg name="tasks" default="2" doc="map tasks (particle islands) per pass"/>
+  <arg name="tasks" default="1" doc="map tasks (particle islands) per pass: 1 keeps all particles resampling together (the local backend threads it over the cores); more spread a run over a cluster"/>
   <arg name="passes" default="1"/>
   <arg name="resolution" default="0.05" doc="map resolution, m/cell"/>
   <arg name="split_duration" default="60" doc="seconds per recorded bag"/>

@@ -2,11 +2,10 @@
 
 Intel at 0.05 m (GMapping's resolution), 30 particles, rbpf, every scan: the Kümmerle relations
 and ATE against intel-reference.txt. Issue target: <= 0.035 m, <= 0.6 deg, ATE <= 0.12 m (GMapping
-0.027-0.033 m, 0.50-0.58 deg, ATE 0.07-0.11 m). Measured with the defaults, seeds 0 / 1 / 2:
-0.024 / 0.021 / 0.028 m, 0.45 / 0.42 / 0.43 deg, ATE 0.093 / 0.069 / 0.168 m. The relations are
-met for every seed tried; the ATE against GMapping's own trajectory (itself 0.036 m, 0.51 deg
-on the relations) is met by 9 of seeds 0-9, not by seed 2, which departs from it in one part of
-the building while scoring as well as the others on the relations: see docs/slam.md.
+0.027-0.033 m, 0.50-0.58 deg, ATE 0.07-0.11 m). Measured with the defaults (one island of 30),
+seeds 0 / 1: 0.023 / 0.022 m, 0.44 / 0.47 deg, ATE 0.067 / 0.092 m. The relations are met for
+every seed tried; the ATE against GMapping's own trajectory (itself 0.036 m, 0.51 deg on the
+relations) by 20 of seeds 0-23, the other four ending at 0.121-0.128 m: see docs/slam.md.
 
 Simulator: corridor loop with strong odometry drift, ATE against the simulator's ground truth
 (0.03 m measured).

@@ -36,7 +36,7 @@ class MapDefaults:
     particles: int = 30
     mode: str = "rbpf"
     passes: int = 1
-    tasks: int = 2
+    tasks: int = 1
     seed: int = 0
     resolution: float = 0.05
 

@@ -227,7 +227,7 @@ def config_from_params() -> ServerConfig:
         particles=int(rospy.get_param("~particles", 30)),
         mode=rospy.get_param("~mode", "rbpf"),
         passes=int(rospy.get_param("~passes", 1)),
-        tasks=int(rospy.get_param("~tasks", 2)),
+        tasks=int(rospy.get_param("~tasks", 1)),
         seed=int(rospy.get_param("~seed", 0)),
         resolution=float(rospy.get_param("~resolution", 0.05)),
     )
