@@ -121,8 +121,3 @@ class GridGeometry:
     def from_list(cls, values: list[float] | np.ndarray) -> GridGeometry:
         ox, oy, resolution, width, height = (float(v) for v in values)
         return cls(ox, oy, resolution, int(width), int(height))
-
-
-def occupancy_probability(fixed_log_odds: np.ndarray) -> np.ndarray:
-    """p(m) = 1 - 1 / (1 + exp(l)) of stored fixed-point log-odds (Table 9.1, line 4 inverted)."""
-    return 1.0 - 1.0 / (1.0 + np.exp(np.asarray(fixed_log_odds, dtype=np.float64) / LOG_ODDS_SCALE))
