@@ -3,9 +3,8 @@
 Intel at 0.05 m (GMapping's resolution), 30 particles, rbpf, every scan: the Kümmerle relations
 and ATE against intel-reference.txt. Issue target: <= 0.035 m, <= 0.6 deg, ATE <= 0.12 m (GMapping
 0.027-0.033 m, 0.50-0.58 deg, ATE 0.07-0.11 m). Measured with the defaults (one island of 30),
-seeds 0 / 1: 0.023 / 0.022 m, 0.44 / 0.47 deg, ATE 0.067 / 0.092 m. The relations are met for
-every seed tried; the ATE against GMapping's own trajectory (itself 0.036 m, 0.51 deg on the
-relations) by 20 of seeds 0-23, the other four ending at 0.121-0.128 m: see docs/slam.md.
+seeds 0-3: 0.020-0.021 m, 0.38-0.44 deg, ATE 0.066-0.091 m; over seeds 0-23 0.019-0.024 m,
+0.38-0.46 deg, ATE 0.060-0.096 m (docs/slam.md).
 
 Simulator: corridor loop with strong odometry drift, ATE against the simulator's ground truth
 (0.03 m measured).
@@ -24,7 +23,7 @@ from davinci.slam.config import SlamConfig
 from davinci.slam.mapping import run_mapping
 
 
-@pytest.mark.parametrize("seed", [0, 1])
+@pytest.mark.parametrize("seed", [0, 1, 2, 3])
 def test_intel_rbpf_30_particles_matches_gmapping(seed):
     stream = open_scan_stream(INTEL_LOG)
     config = SlamConfig(particles=30, resolution=0.05, seed=seed)

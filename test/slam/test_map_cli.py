@@ -33,6 +33,11 @@ def test_davinci_map_writes_map_server_files_trajectory_png_and_report(tmp_path)
             "3",
             "--beam-skip",
             "1",
+            "--odometry-noise",
+            "0.02",
+            "0.005",
+            "0.005",
+            "0.02",
         ],
         capture_output=True,
         text=True,
@@ -50,6 +55,7 @@ def test_davinci_map_writes_map_server_files_trajectory_png_and_report(tmp_path)
     assert (out / "map.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     report = json.loads((out / "report.json").read_text())
     assert report["scans"] == 40 and report["particles"] == 4
+    assert report["config"]["alphas"] == [0.02, 0.005, 0.005, 0.02]
     assert {"mapping", "load", "write"} <= set(report["wall_seconds"])
     assert "resample_count" in report and "peak_rss_mib" in report
     assert np.isfinite(trajectory[:, 1:]).all()
@@ -81,3 +87,23 @@ def test_davinci_map_rejects_a_negative_beam_skip(tmp_path):
         text=True,
     )
     assert done.returncode == 2 and "beam_skip" in done.stderr
+
+
+def test_davinci_map_rejects_a_negative_odometry_noise(tmp_path):
+    done = subprocess.run(
+        [
+            "davinci",
+            "map",
+            str(INTEL_LOG),
+            "-o",
+            str(tmp_path),
+            "--odometry-noise",
+            "0.01",
+            "-1",
+            "0",
+            "0",
+        ],
+        capture_output=True,
+        text=True,
+    )
+    assert done.returncode == 2 and "alphas" in done.stderr

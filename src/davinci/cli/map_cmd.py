@@ -55,6 +55,15 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--workers", type=int, help="local backend: processes (default: cores)")
     parser.add_argument("--no-scan-matching", action="store_true", help="odometry proposal only")
     parser.add_argument(
+        "--odometry-noise",
+        type=float,
+        nargs=4,
+        default=defaults.alphas,
+        metavar=("A1", "A2", "A3", "A4"),
+        help="motion model variances (Probabilistic Robotics Table 5.6): rot<-rot, rot<-trans, "
+        "trans<-trans, trans<-rot (default %(default)s)",
+    )
+    parser.add_argument(
         "--beam-skip",
         type=int,
         default=defaults.beam_skip,
@@ -75,6 +84,7 @@ def run(args: argparse.Namespace) -> int:
             size=args.size,
             scan_matching=not args.no_scan_matching,
             beam_skip=args.beam_skip,
+            alphas=tuple(args.odometry_noise),
         )
     except ValueError as error:
         print(f"davinci map: {error}", file=sys.stderr)

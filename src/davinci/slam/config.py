@@ -31,9 +31,15 @@ class SlamConfig:
     """Grid width x height in cells, centred on the first pose; None = grow with the data."""
 
     # Odometry motion model (Table 5.6), variances: alpha1 rot<-rot, alpha2 rot<-trans,
-    # alpha3 trans<-trans, alpha4 trans<-rot. GMapping's stt srt srr str (0.2 0.2 0.1 0.1) are
-    # standard deviations per unit of motion, hence their squares.
-    alphas: tuple[float, float, float, float] = (0.04, 0.01, 0.01, 0.04)
+    # alpha3 trans<-trans, alpha4 trans<-rot.
+    alphas: tuple[float, float, float, float] = (0.01, 0.0025, 0.0025, 0.01)
+    """Half GMapping's standard deviations per unit of motion (stt srt srr str 0.2 0.2 0.1 0.1,
+    squared: 0.04 0.01 0.01 0.04), which is what a SICK-era differential drive measures: on Intel
+    the raw odometry departs from the reference path by 3.5 deg and 0.053 m rms per scan, which
+    these model as 3.1 deg and 0.054 m (GMapping's: 6.2 deg, 0.108 m). Every particle hill-climbs
+    from its motion sample, so a spread twice too wide only scatters them over the matcher's local
+    optima: ATE over 24 seeds 0.045-0.128 m with GMapping's, 0.060-0.096 m with these
+    (docs/slam.md). Calibrate them for another robot with ``--odometry-noise``."""
 
     # Inverse range-sensor model (Table 9.2) in log-odds (stored in steps of 0.1, at most 12.7),
     # and the range used for mapping.
@@ -74,6 +80,8 @@ class SlamConfig:
         for name in ("particles", "tasks", "passes"):
             if getattr(self, name) < 1:
                 raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}")
+        if len(self.alphas) != 4 or min(self.alphas) < 0:
+            raise ValueError(f"alphas must be 4 variances >= 0, got {self.alphas}")
         if self.beam_skip < 0:
             raise ValueError(f"beam_skip must be >= 0, got {self.beam_skip}")
         if self.resolution <= 0:
