@@ -3,9 +3,13 @@
 import numpy as np
 import pytest
 from slam_room import ANGLES, room_ranges, scan_into
+from testpaths import INTEL_LOG
 
+from davinci.io import open_scan_stream
+from davinci.slam.config import SlamConfig
 from davinci.slam.grid import LOG_ODDS, GridGeometry
-from davinci.slam.tiles import ParticleMaps, compact, concatenate
+from davinci.slam.island import Island, IslandFilter
+from davinci.slam.tiles import HIGH_WATER, ParticleMaps, compact, concatenate, own_tile
 
 GEOMETRY = GridGeometry(-1.0, -1.0, 0.05, 160, 120)
 POSE = np.array([2.0, 2.0, 0.0])
@@ -81,6 +85,34 @@ def test_a_full_pool_grows_and_keeps_its_tiles():
     maps.reserve(capacity * 2)
     assert len(maps.tiles) >= capacity * 2
     np.testing.assert_array_equal(maps.dense(0, GEOMETRY), before)
+
+
+def test_a_pool_at_capacity_refuses_a_copy_instead_of_writing_past_its_end():
+    maps = mapped(2)
+    maps.pool[HIGH_WATER] = len(maps.tiles)
+    with pytest.raises(IndexError, match="reserve"):
+        own_tile(maps.tables[1], 0, 0, maps.tiles, maps.references, maps.pool)
+
+
+def test_the_reservation_before_a_map_update_covers_every_tile_it_writes():
+    """Into maps that share nothing, an update owns every tile its beams cross: the bound
+    reserved for it must be at least that, no-return beams (traced to the cap) included."""
+    scans = open_scan_stream(INTEL_LOG)[:60]
+    island = Island.starting_at(scans[0].odom_pose, 4)
+    rng = np.random.default_rng(7)
+    island_filter = IslandFilter(island, SlamConfig(resolution=0.05), 80.0, np.zeros(3), rng)
+    island_filter._start_maps(scans[0])
+    no_returns = 0
+    for scan in scans[1:]:
+        island.poses = scan.odom_pose + rng.normal(0.0, [0.5, 0.5, 0.3], (4, 3))
+        island.maps.tables[:] = 0  # unknown again: every tile written is a fresh copy
+        island.maps.references[1:] = 0
+        island.maps.pool[:2] = [0, 1]
+        island_filter._update_maps(scan)
+        written = island.maps.tiles_in_use - 1
+        assert written <= island_filter._tiles_in_reach(island.poses, scan)
+        no_returns += int((scan.ranges >= 80.0).sum())
+    assert no_returns > 0
 
 
 @pytest.mark.parametrize(

@@ -246,7 +246,7 @@ class IslandFilter:
                 island.maps.regrown(island.geometry, grown)
                 island.geometry = grown
         laser_poses = laser_poses_of(island.poses, self.laser_offset)
-        island.maps.reserve(len(island) * self._tiles_within_reach(laser_poses))
+        island.maps.reserve(self._tiles_in_reach(laser_poses, scan))
         integrate_scans(
             island.maps.tables,
             island.maps.tiles,
@@ -264,17 +264,20 @@ class IslandFilter:
             self.cells,
         )
 
-    def _tiles_within_reach(self, laser_poses: np.ndarray) -> int:
-        """Bound on the tiles one particle's map update can write: those of the grid within the
-        mapping range of any of the laser poses."""
-        geometry, reach = self.island.geometry, self.config.range_cap
-        low = geometry.cells_of(laser_poses[:, :2].min(axis=0) - reach) // TILE
-        high = geometry.cells_of(laser_poses[:, :2].max(axis=0) + reach) // TILE
+    def _tiles_in_reach(self, laser_poses: np.ndarray, scan: Scan) -> int:
+        """Bound on the tiles the particles' map updates can write: for each particle, those in
+        the box around its beams (traced as far as the update traces them), one tile wider in
+        case a beam's floating-point end falls into the next cell."""
+        geometry, config = self.island.geometry, self.config
+        returns = (scan.ranges < self.max_range) & (scan.ranges <= config.range_cap)
+        lengths = np.where(returns, scan.ranges, config.range_cap)
+        ends = beam_endpoints(laser_poses, lengths, scan.angles).reshape(len(laser_poses), -1, 2)
+        points = np.concatenate([ends, laser_poses[:, None, :2]], axis=1)
+        tiles = geometry.cells_of(points.reshape(-1, 2)).reshape(points.shape) // TILE
         rows, columns = table_shape(geometry)
-        return int(
-            (min(high[1], rows - 1) - max(low[1], 0) + 1)
-            * (min(high[0], columns - 1) - max(low[0], 0) + 1)
-        )
+        low = np.maximum(tiles.min(axis=1) - 1, 0)
+        high = np.minimum(tiles.max(axis=1) + 1, [columns - 1, rows - 1])
+        return int(np.prod(np.maximum(high - low + 1, 0), axis=1).sum())
 
     def _resample_if_degenerate(self) -> None:
         island = self.island

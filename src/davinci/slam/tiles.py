@@ -68,6 +68,8 @@ def own_tile(
         fresh = pool[FREE_STACK + pool[FREE_COUNT]]
     else:
         fresh = pool[HIGH_WATER]
+        if fresh >= tiles.shape[0]:  # numba does not check bounds: fail rather than corrupt
+            raise IndexError("tile pool full: ParticleMaps.reserve was given too few tiles")
         pool[HIGH_WATER] += 1
     tiles[fresh] = tiles[shared]
     if shared != UNKNOWN:
