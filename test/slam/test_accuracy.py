@@ -6,8 +6,9 @@ and ATE against intel-reference.txt. Issue target: <= 0.035 m, <= 0.6 deg, ATE <
 seeds 0-3: 0.020-0.021 m, 0.38-0.44 deg, ATE 0.066-0.091 m; over seeds 0-23 0.019-0.024 m,
 0.38-0.46 deg, ATE 0.060-0.096 m (docs/slam.md).
 
-Simulator: corridor loop with strong odometry drift, ATE against the simulator's ground truth
-(0.03 m measured).
+Simulator: each world's loop with strong odometry drift (10-18 m at the end), ATE against the
+simulator's ground truth at 0.05 m: corridor loop 0.027 m, office 0.064 m, warehouse 0.023 m
+measured (docs/simulator.md).
 """
 
 import numpy as np
@@ -36,8 +37,9 @@ def test_intel_rbpf_30_particles_matches_gmapping(seed):
     assert ate.rmse <= 0.12
 
 
-def test_simulated_loop_with_strong_drift_closes_on_ground_truth():
-    simulation = simulate("corridor-loop", 3, drift=4.0)
+@pytest.mark.parametrize(("world", "seed"), [("corridor-loop", 3), ("office", 3), ("warehouse", 2)])
+def test_simulated_loop_with_strong_drift_closes_on_ground_truth(world, seed):
+    simulation = simulate(world, seed, drift=4.0)
     odometry = np.column_stack([simulation.stream.stamps(), simulation.stream.odom_poses()])
     assert ate_rmse(odometry, simulation.truth).rmse > 1.0  # the odometry really drifts
     config = SlamConfig(particles=30, resolution=0.05, seed=0)
