@@ -15,6 +15,7 @@
   <arg name="tasks" default="1" doc="map tasks (particle islands) per pass: 1 keeps all particles resampling together (the local backend threads it over the cores); more spread a run over a cluster"/>
   <arg name="passes" default="1"/>
   <arg name="resolution" default="0.05" doc="map resolution, m/cell"/>
+  <arg name="odometry_noise" default="" doc="motion model variances alpha1..alpha4 (Probabilistic Robotics Table 5.6), e.g. '0.01 0.0025 0.0025 0.01'; empty: the engine's default"/>
   <arg name="split_duration" default="60" doc="seconds per recorded bag"/>
   <arg name="split_size_mb" default="256"/>
   <arg name="idle_close" default="10" doc="close an open bag idle this many seconds"/>
@@ -39,6 +40,7 @@
     <param name="tasks" value="$(arg tasks)"/>
     <param name="passes" value="$(arg passes)"/>
     <param name="resolution" value="$(arg resolution)"/>
+    <param name="odometry_noise" value="$(arg odometry_noise)"/>
   </node>
 
   <node pkg="davinci" type="data_collector" name="data_collector" output="screen" respawn="true">

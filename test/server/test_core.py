@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+import json
 import time
 
 import pytest
@@ -46,6 +48,22 @@ def test_bad_build_requests_say_why(tmp_path, store, intel_slices, request_field
         server.build_map(**request_fields)
     assert message in str(caught.value)
     assert server.jobs.jobs() == []
+
+
+def test_the_servers_odometry_noise_reaches_the_filter(tmp_path, store, intel_slices):
+    store.put("robot1", intel_slices[0])
+    noisy = dataclasses.replace(QUICK, odometry_noise=(0.02, 0.005, 0.005, 0.02))
+    server = DavinciServer(
+        ServerConfig(state_dir=tmp_path / "state", robots=["robot1"], defaults=noisy),
+        store,
+        build_map_files,
+    )
+    job = finish(server, server.build_map(robots=["robot1"]))
+    assert job.state == "succeeded", job.message
+    assert job.request["settings"]["alphas"] == [0.02, 0.005, 0.005, 0.02]
+    version = server.maps.get(job.map_name)
+    report = json.loads((server.maps.directory(version) / "report.json").read_text())
+    assert report["config"]["alphas"] == [0.02, 0.005, 0.005, 0.02]
 
 
 def test_a_job_builds_a_served_version_and_a_restart_reloads_it(tmp_path, store, intel_slices):

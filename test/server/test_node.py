@@ -36,6 +36,7 @@ def launch(state_dir: Path, log: Path) -> ServerLaunch:
         "default_map": "office",
         "particles": 4,
         "resolution": 0.1,
+        "odometry_noise": "0.02 0.005 0.005 0.02",
         "idle_close": 300,
         "split_duration": 300,
     }

@@ -1,4 +1,4 @@
-"""ROS parameters shared by the server's nodes: the robot list and which store to open."""
+"""ROS parameters shared by the server's nodes: robot list, number lists, which store to open."""
 
 from __future__ import annotations
 
@@ -14,6 +14,20 @@ def robot_list(value: str | list) -> list[str]:
     if isinstance(value, str):
         return [name.strip() for name in value.split(",") if name.strip()]
     return [str(name) for name in value]
+
+
+def float_list(value: str | list | float, count: int, name: str) -> tuple[float, ...]:
+    """``count`` numbers from a launch arg (``"0.01 0.0025 ..."``, commas allowed) or YAML list."""
+    items = value.replace(",", " ").split() if isinstance(value, str) else value
+    if isinstance(items, (int, float)):
+        items = [items]
+    try:
+        numbers = tuple(float(item) for item in items)
+    except (TypeError, ValueError):
+        raise ValueError(f"~{name}: expected {count} numbers, got {value!r}") from None
+    if len(numbers) != count:
+        raise ValueError(f"~{name}: expected {count} numbers, got {len(numbers)} in {value!r}")
+    return numbers
 
 
 def open_store_from_params(state_dir: Path):

@@ -21,7 +21,7 @@ def build_map_files(
     progress: Callable[[float, str], None],
 ) -> None:
     """Run FastSLAM on ``stream`` with a job's ``settings``; write the map files to ``outdir``."""
-    config = SlamConfig(**settings)
+    config = SlamConfig.from_dict(settings)
     total = len(stream) * config.island_count
     done = 0
 

@@ -23,6 +23,7 @@ from davinci.maps import OccupancyMap
 from davinci.names import validate_name
 from davinci.server.jobs import Job, JobQueue
 from davinci.server.maps import MapRegistry, MapVersion
+from davinci.slam.config import SlamConfig
 
 
 class RequestError(ValueError):
@@ -39,6 +40,8 @@ class MapDefaults:
     tasks: int = 1
     seed: int = 0
     resolution: float = 0.05
+    odometry_noise: tuple[float, float, float, float] = SlamConfig.alphas
+    """The motion model's alpha1..alpha4 (Probabilistic Robotics Table 5.6) for the robots."""
 
 
 @dataclass
@@ -124,6 +127,7 @@ class DavinciServer:
             "tasks": tasks or defaults.tasks,
             "seed": defaults.seed if seed is None else seed,
             "resolution": defaults.resolution,
+            "alphas": list(defaults.odometry_noise),
         }
         if settings["mode"] not in ("rbpf", "faithful"):
             raise RequestError(f"unknown mode {settings['mode']!r}: use rbpf or faithful")

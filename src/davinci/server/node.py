@@ -22,7 +22,7 @@ from nav_msgs.srv import GetMap, GetMapResponse
 
 from davinci.msg import BagInfo, JobStatus, MapInfo
 from davinci.ros.convert import map_metadata, occupancy_grid, pose_from_xy_yaw, ros_time
-from davinci.ros.params import open_store_from_params, robot_list
+from davinci.ros.params import float_list, open_store_from_params, robot_list
 from davinci.server.building import build_map_files
 from davinci.server.core import DavinciServer, MapDefaults, RequestError, ServerConfig
 from davinci.server.jobs import STATES, Job
@@ -221,6 +221,14 @@ def backend_options() -> dict[str, str]:
     )
 
 
+def odometry_noise_param() -> tuple[float, ...]:
+    """``~odometry_noise``: the motion model's four variances; empty or unset: the engine's."""
+    value = rospy.get_param("~odometry_noise", "")
+    if value == "":
+        return MapDefaults.odometry_noise
+    return float_list(value, 4, "odometry_noise")
+
+
 def config_from_params() -> ServerConfig:
     """The server's configuration from its private ROS parameters (see launch/server.launch)."""
     defaults = MapDefaults(
@@ -230,6 +238,7 @@ def config_from_params() -> ServerConfig:
         tasks=int(rospy.get_param("~tasks", 1)),
         seed=int(rospy.get_param("~seed", 0)),
         resolution=float(rospy.get_param("~resolution", 0.05)),
+        odometry_noise=odometry_noise_param(),
     )
     return ServerConfig(
         state_dir=Path(rospy.get_param("~state_dir", str(Path.home() / ".davinci"))),
