@@ -146,7 +146,7 @@ class IslandFilter:
             island.geometry = GridGeometry.centred(x, y, config.resolution, width, height)
         else:
             seed = GridGeometry(*island.poses[0, :2], config.resolution, 1, 1)
-            island.geometry = seed.grown_to_cover(self._mapped_endpoints(scan))
+            island.geometry = seed.grown_to_cover(self._mapped_points(*self._traced_beams(scan)))
         island.maps = ParticleMaps.empty(len(island), island.geometry)
 
     def _propose_and_weigh(self, scan: Scan) -> np.ndarray:
@@ -231,22 +231,31 @@ class IslandFilter:
         )
         return np.log(np.maximum(rho, CORRELATION_FLOOR))
 
-    def _mapped_endpoints(self, scan: Scan) -> np.ndarray:
-        returns = (scan.ranges < self.max_range) & (scan.ranges <= self.config.range_cap)
+    def _traced_beams(self, scan: Scan) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(laser poses (K, 3), where each particle's beams end as the map update traces them
+        (K, n, 2), which beams end in a hit (n,)): a return within the cap is traced to it, any
+        other beam to the cap."""
         laser_poses = laser_poses_of(self.island.poses, self.laser_offset)
-        endpoints = beam_endpoints(laser_poses, scan.ranges[returns], scan.angles[returns])
-        return np.concatenate([endpoints, laser_poses[:, :2]])
+        returns = (scan.ranges < self.max_range) & (scan.ranges <= self.config.range_cap)
+        lengths = np.where(returns, scan.ranges, self.config.range_cap)
+        ends = beam_endpoints(laser_poses, lengths, scan.angles).reshape(len(laser_poses), -1, 2)
+        return laser_poses, ends, returns
+
+    @staticmethod
+    def _mapped_points(laser_poses: np.ndarray, ends: np.ndarray, returns: np.ndarray):
+        """The laser positions and hits the grid must cover (clearing beyond it is clipped)."""
+        return np.concatenate([ends[:, returns].reshape(-1, 2), laser_poses[:, :2]])
 
     def _update_maps(self, scan: Scan) -> None:
         island, config = self.island, self.config
+        laser_poses, ends, returns = self._traced_beams(scan)
         if config.size is None:
-            endpoints = self._mapped_endpoints(scan)
+            endpoints = self._mapped_points(laser_poses, ends, returns)
             if not island.geometry.covers(endpoints):
                 grown = island.geometry.grown_to_cover(endpoints)
                 island.maps.regrown(island.geometry, grown)
                 island.geometry = grown
-        laser_poses = laser_poses_of(island.poses, self.laser_offset)
-        island.maps.reserve(self._tiles_in_reach(laser_poses, scan))
+        island.maps.reserve(self._tiles_in_reach(laser_poses, ends))
         integrate_scans(
             island.maps.tables,
             island.maps.tiles,
@@ -264,14 +273,11 @@ class IslandFilter:
             self.cells,
         )
 
-    def _tiles_in_reach(self, laser_poses: np.ndarray, scan: Scan) -> int:
+    def _tiles_in_reach(self, laser_poses: np.ndarray, ends: np.ndarray) -> int:
         """Bound on the tiles the particles' map updates can write: for each particle, those in
-        the box around its beams (traced as far as the update traces them), one tile wider in
-        case a beam's floating-point end falls into the next cell."""
-        geometry, config = self.island.geometry, self.config
-        returns = (scan.ranges < self.max_range) & (scan.ranges <= config.range_cap)
-        lengths = np.where(returns, scan.ranges, config.range_cap)
-        ends = beam_endpoints(laser_poses, lengths, scan.angles).reshape(len(laser_poses), -1, 2)
+        the box around its traced beams ``ends`` (K, n, 2), one tile wider in case a beam's
+        floating-point end falls into the next cell."""
+        geometry = self.island.geometry
         points = np.concatenate([ends, laser_poses[:, None, :2]], axis=1)
         tiles = geometry.cells_of(points.reshape(-1, 2)).reshape(points.shape) // TILE
         rows, columns = table_shape(geometry)
