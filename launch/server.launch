@@ -5,8 +5,8 @@
   <arg name="backend" default="local" doc="local | hadoop: where FastSLAM map tasks run"/>
   <arg name="robots" default="robot1" doc="comma-separated robot names (topic namespaces)"/>
   <arg name="state_dir" default="$(env HOME)/.davinci" doc="jobs, map cache, spool, local store"/>
-  <arg name="hdfs_uri" default="hdfs://127.0.0.1:9000" doc="HDFS for store:=hdfs"/>
-  <arg name="hadoop_state_dir" default="" doc="backend:=hadoop: cluster state dir (default: davinci hadoop's)"/>
+  <arg name="hdfs_uri" default="" doc="HDFS for store:=hdfs, hdfs://HOST:PORT; empty: the NameNode of the cluster in hadoop_state_dir"/>
+  <arg name="hadoop_state_dir" default="" doc="store:=hdfs, backend:=hadoop: cluster state dir (default: davinci hadoop's, $DAVINCI_HADOOP_STATE or ~/.davinci/hadoop)"/>
   <arg name="default_map" default="building"/>
   <arg name="max_concurrent_jobs" default="1"/>
   <arg name="rebuild_after_min" default="0" doc="periodic rebuilds (0 = only on request)"/>
@@ -48,6 +48,7 @@
     <param name="robots" value="$(arg robots)"/>
     <param name="state_dir" value="$(arg state_dir)"/>
     <param name="hdfs_uri" value="$(arg hdfs_uri)"/>
+    <param name="hadoop_state_dir" value="$(arg hadoop_state_dir)"/>
     <param name="split_duration" value="$(arg split_duration)"/>
     <param name="split_size_mb" value="$(arg split_size_mb)"/>
     <param name="idle_close" value="$(arg idle_close)"/>
@@ -58,6 +59,7 @@
     <param name="store" value="$(arg store)"/>
     <param name="state_dir" value="$(arg state_dir)"/>
     <param name="hdfs_uri" value="$(arg hdfs_uri)"/>
+    <param name="hadoop_state_dir" value="$(arg hadoop_state_dir)"/>
     <param name="http_port" value="$(arg http_port)"/>
     <param name="http_bind" value="$(arg http_bind)"/>
     <param name="tokens_file" value="$(arg tokens_file)"/>

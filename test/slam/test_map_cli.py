@@ -29,6 +29,8 @@ def test_davinci_map_writes_map_server_files_trajectory_png_and_report(tmp_path)
             "2",
             "--resolution",
             "0.1",
+            "--size",
+            "30x25m",
             "--seed",
             "3",
             "--beam-skip",
@@ -45,6 +47,11 @@ def test_davinci_map_writes_map_server_files_trajectory_png_and_report(tmp_path)
     )
     assert done.returncode == 0, done.stderr
     assert "FastSLAM" in done.stderr  # the tqdm bar
+    # A summary a roboticist reads before the list of files.
+    assert "scans: 40 in " in done.stdout and "on the local backend" in done.stdout
+    assert "particles: 4 in 2 map task(s), 1 pass(es); resamplings: " in done.stdout
+    assert "N_eff (selected island): last " in done.stdout
+    assert "map: 300x250 cells at 0.1 m/cell (30.0 m x 25.0 m)" in done.stdout
     trajectory = read_trajectory(out / "trajectory.txt")
     assert len(trajectory) == 40
     yaml_text = (out / "map.yaml").read_text()
@@ -78,6 +85,19 @@ def test_davinci_map_rejects_a_bad_size(tmp_path):
         text=True,
     )
     assert done.returncode == 2 and "WxH" in done.stderr
+
+
+def test_davinci_map_refuses_a_size_under_a_room_and_says_it_is_in_cells(tmp_path):
+    # 10x10 taken for metres would silently be a 1 m map at the default 0.1 m/cell.
+    done = subprocess.run(
+        ["davinci", "map", str(INTEL_LOG), "-o", str(tmp_path / "out"), "--size", "10x10"],
+        capture_output=True,
+        text=True,
+    )
+    assert done.returncode == 2
+    assert "--size 10x10 (cells) is a 1.00 m x 1.00 m map" in done.stderr
+    assert "metres (WxHm, e.g. 20x20m)" in done.stderr
+    assert not (tmp_path / "out").exists()
 
 
 def test_davinci_map_rejects_a_negative_beam_skip(tmp_path):

@@ -25,6 +25,7 @@ from davinci.hadoop.cluster import ClusterConfig
 from davinci.hadoop.driver import PassResult, ScanSource, run_pass_job
 from davinci.hadoop.environment import use_cluster
 from davinci.hadoop.errors import HadoopError
+from davinci.hadoop.monitor import Application
 from davinci.io import ScanStream, open_scan_stream
 from davinci.io.bag import write_bag
 from davinci.slam.records import decode_record
@@ -42,7 +43,12 @@ def _link_name(path: str) -> str:
 
 
 class HadoopBackend:
-    """Runs passes on the cluster of ``state_dir`` (default: `davinci hadoop`'s)."""
+    """Runs passes on the cluster of ``state_dir`` (default: `davinci hadoop`'s).
+
+    ``on_application``, if set, is called with each pass's YARN application (id and tracking
+    URL) as soon as it is submitted; ``progress`` gets the scans the map tasks report while the
+    job runs.
+    """
 
     name = "hadoop"
 
@@ -67,10 +73,12 @@ class HadoopBackend:
         self._downloads = tempfile.TemporaryDirectory(prefix="davinci-hdfs-input-")
         self.run_id = f"{time.strftime('%Y%m%d-%H%M%S')}-{uuid.uuid4().hex[:8]}"
         self.pass_results: list[PassResult] = []
+        self.on_application: Callable[[Application], None] | None = None
         self._source: ScanSource | None = None
 
     def run_pass(self, job: PassJob, progress: Callable[[int], None] | None = None) -> bytes:
         meta, _ = decode_record(job.tasks[0], "map_task")
+        start, stop = meta["window"]
         work = f"jobs/{self.run_id}"
         try:
             source = self._scan_source(job.scans)
@@ -83,14 +91,14 @@ class HadoopBackend:
                 faults=self.faults,
                 map_attempts=self.map_attempts,
                 job_name=f"davinci-fastslam {self.run_id} pass {meta['pass_index']}",
+                expected_scans=(stop - start) * len(job.tasks),
+                on_submitted=self.on_application,
+                on_scans=progress,
             )
         except BaseException:
             self.area.remove_tree(work)
             raise
         self.pass_results.append(result)
-        if progress is not None:
-            start, stop = meta["window"]
-            progress((stop - start) * len(job.tasks))
         if decode_record(result.reduction, "reduction")[0]["final"]:
             self.area.remove_tree(work)
         return result.reduction

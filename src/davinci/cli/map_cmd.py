@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 import time
+from dataclasses import dataclass
 
 from tqdm import tqdm
 
@@ -12,23 +13,58 @@ from davinci.backends import BACKENDS, get_backend
 from davinci.hadoop.errors import HadoopError
 from davinci.io import open_scan_stream
 from davinci.slam.config import MODES, SlamConfig
-from davinci.slam.mapping import run_mapping
+from davinci.slam.mapping import MappingResult, run_mapping
 from davinci.slam.outputs import write_outputs
 
 
-def parse_size(text: str) -> tuple[int, int] | None:
-    """``WxH`` in cells, or ``auto`` (None: the map grows with the data)."""
+MIN_MAP_SIDE_M = 5.0
+"""A fixed map smaller than a room is a mistake (cells taken for metres), not a request."""
+
+
+@dataclass(frozen=True)
+class MapSize:
+    """``--size``: ``WxH`` cells, or ``WxHm`` metres."""
+
+    width: float
+    height: float
+    metres: bool
+    text: str
+
+    def cells(self, resolution: float) -> tuple[int, int]:
+        """The size in cells at ``resolution``; a side under MIN_MAP_SIDE_M is refused."""
+        if self.metres:
+            width, height = (round(side / resolution) for side in (self.width, self.height))
+        else:
+            width, height = int(self.width), int(self.height)
+        if min(width, height) * resolution < MIN_MAP_SIDE_M:
+            unit = "metres" if self.metres else "cells"
+            raise ValueError(
+                f"--size {self.text} ({unit}) is a {width * resolution:.2f} m x "
+                f"{height * resolution:.2f} m map at {resolution} m/cell, under the "
+                f"{MIN_MAP_SIDE_M:.0f} m minimum side; give cells (WxH, e.g. "
+                f"{round(20 / resolution)}x{round(20 / resolution)}), metres (WxHm, e.g. 20x20m) "
+                "or auto"
+            )
+        return width, height
+
+
+def parse_size(text: str) -> MapSize | None:
+    """``WxH`` in cells, ``WxHm`` in metres, or ``auto`` (None: the map grows with the data)."""
     if text == "auto":
         return None
+    lowered = text.lower()
+    metres = lowered.endswith("m")
     try:
-        width, height = (int(part) for part in text.lower().split("x"))
+        width, height = (
+            (float if metres else int)(part) for part in lowered.removesuffix("m").split("x")
+        )
     except ValueError:
         raise argparse.ArgumentTypeError(
-            f"size must be WxH in cells or 'auto', got {text!r}"
+            f"size must be WxH in cells, WxHm in metres or 'auto', got {text!r}"
         ) from None
-    if width < 2 or height < 2:
-        raise argparse.ArgumentTypeError(f"size must be at least 2x2 cells, got {text!r}")
-    return width, height
+    if width <= 0 or height <= 0:
+        raise argparse.ArgumentTypeError(f"size must be positive, got {text!r}")
+    return MapSize(width, height, metres, text)
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -49,7 +85,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--passes", type=int, default=defaults.passes)
     parser.add_argument("--mode", choices=MODES, default=defaults.mode)
     parser.add_argument("--resolution", type=float, default=defaults.resolution, help="m/cell")
-    parser.add_argument("--size", type=parse_size, default=None, help="WxH cells, or auto")
+    parser.add_argument(
+        "--size",
+        type=parse_size,
+        default=None,
+        help=f"WxH cells, WxHm metres, or auto (default: grows with the data); each side at "
+        f"least {MIN_MAP_SIDE_M:.0f} m",
+    )
     parser.add_argument("--seed", type=int, default=defaults.seed)
     parser.add_argument("--backend", choices=sorted(BACKENDS), default="local")
     parser.add_argument("--workers", type=int, help="local backend: processes (default: cores)")
@@ -81,7 +123,7 @@ def run(args: argparse.Namespace) -> int:
             passes=args.passes,
             seed=args.seed,
             resolution=args.resolution,
-            size=args.size,
+            size=args.size.cells(args.resolution) if args.size else None,
             scan_matching=not args.no_scan_matching,
             beam_skip=args.beam_skip,
             alphas=tuple(args.odometry_noise),
@@ -92,6 +134,8 @@ def run(args: argparse.Namespace) -> int:
     options = {"workers": args.workers} if args.backend == "local" else {}
     try:
         backend = get_backend(args.backend, **options)
+        if hasattr(backend, "on_application"):  # hadoop: say where each pass's job runs
+            backend.on_application = announce_application
         began = time.perf_counter()
         # A backend may read inputs from elsewhere too (hadoop: hdfs:// URLs).
         stream = getattr(backend, "open_input", open_scan_stream)(args.input, robot=args.robot)
@@ -106,6 +150,37 @@ def run(args: argparse.Namespace) -> int:
     except HadoopError as error:
         print(f"davinci map: {error}", file=sys.stderr)
         return 1
+    for line in summary(result):
+        print(line)
     for name, path in paths.items():
         print(f"{name}: {path}")
     return 0
+
+
+def announce_application(application) -> None:
+    tqdm.write(f"YARN {application.application_id}: {application.tracking_url}")
+
+
+def summary(result: MappingResult) -> list[str]:
+    """What a run did, in a few lines: scans and time, filter, resampling, the map's size."""
+    report, geometry = result.report, result.geometry
+    seconds = report["wall_seconds"]
+    island = report["selected"]["island"]
+    neff = report["neff_history"][-1][island]
+    lines = [
+        f"scans: {report['scans']} in {seconds['mapping']:.1f} s of mapping "
+        f"({seconds['load']:.1f} s loading) on the {report['backend']} backend",
+        f"particles: {report['particles']} in {report['map_tasks_per_pass']} map task(s), "
+        f"{report['passes']} pass(es); resamplings: {report['resample_count']}",
+    ]
+    if neff:
+        lines.append(
+            f"N_eff (selected island): last {neff[-1]:.1f}, mean {sum(neff) / len(neff):.1f}, "
+            f"min {min(neff):.1f}"
+        )
+    lines.append(
+        f"map: {geometry.width}x{geometry.height} cells at {geometry.resolution} m/cell "
+        f"({geometry.width * geometry.resolution:.1f} m x "
+        f"{geometry.height * geometry.resolution:.1f} m)"
+    )
+    return lines

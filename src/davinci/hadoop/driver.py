@@ -15,6 +15,7 @@ import re
 import subprocess
 import sys
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -22,12 +23,13 @@ from typing import Any
 from davinci.hadoop.cluster import ClusterConfig
 from davinci.hadoop.errors import HadoopError
 from davinci.hadoop.fastslam_job import REDUCTION_KEY, TIMING_KEY
+from davinci.hadoop.monitor import Application, JobMonitor
 from davinci.store.hdfs import HdfsArea
 
 JOB_MODULE = "davinci.hadoop.fastslam_job"
 NLINE_INPUT = "org.apache.hadoop.mapreduce.lib.input.NLineInputFormat"
 COUNTER = re.compile(r"HDFS: Number of bytes (read|written)=(\d+)")
-APPLICATION = re.compile(r"Submitted application (application_\d+_\d+)")
+MONITOR_PERIOD_SECONDS = 1.0
 
 
 @dataclass(frozen=True)
@@ -50,6 +52,7 @@ class PassResult:
     submitted: float
     finished: float
     application_id: str
+    tracking_url: str
     hdfs_bytes_read: int
     hdfs_bytes_written: int
     input_bytes: int
@@ -129,8 +132,15 @@ def run_pass_job(
     faults: str = "",
     map_attempts: int | None = None,
     job_name: str = "davinci-fastslam",
+    expected_scans: int = 0,
+    on_submitted: Callable[[Application], None] | None = None,
+    on_scans: Callable[[int], None] | None = None,
 ) -> PassResult:
-    """Run one pass's map tasks and reduce on YARN; the job's files stay under ``work_key``."""
+    """Run one pass's map tasks and reduce on YARN; the job's files stay under ``work_key``.
+
+    While the job runs, ``on_submitted`` gets its YARN application once and ``on_scans`` the
+    scans its map tasks have filtered (up to ``expected_scans``), see :class:`JobMonitor`.
+    """
     lines = b"".join(base64.b64encode(task) + b"\n" for task in tasks)
     area.write_atomic(f"{work_key}/input.txt", lines)
     log_path = cluster.log_dir / "jobs" / f"{work_key.replace('/', '_')}.log"
@@ -144,18 +154,29 @@ def run_pass_job(
     )
     env = cluster.client_env()
     env["HADOOP_ROOT_LOGGER"] = "INFO,console"  # the job client's counters and application id
+    monitor = JobMonitor(cluster, log_path, expected_scans, on_submitted, on_scans)
     submitted = time.time()
     with log_path.open("wb") as log:
-        result = subprocess.run(command, env=env, stdout=log, stderr=subprocess.STDOUT)
+        client = subprocess.Popen(command, env=env, stdout=log, stderr=subprocess.STDOUT)
+        try:
+            while client.poll() is None:
+                monitor.poll()
+                time.sleep(MONITOR_PERIOD_SECONDS)
+        finally:
+            if client.poll() is None:  # interrupted: the client goes, not left behind
+                client.terminate()
+                client.wait()
     finished = time.time()
     log_text = log_path.read_text(errors="replace")
-    application = APPLICATION.search(log_text)
-    application_id = application.group(1) if application else "(not submitted)"
-    if result.returncode:
+    monitor.poll()  # a job quicker than one period is reported too
+    application = monitor.application
+    application_id = application.application_id if application else "(not submitted)"
+    if client.returncode:
         raise HadoopError(
-            f"{job_name}: MapReduce job {application_id} failed (exit {result.returncode}); "
+            f"{job_name}: MapReduce job {application_id} failed (exit {client.returncode}); "
             f"client log {log_path}, task logs {cluster.log_dir / 'containers' / application_id}"
         )
+    monitor.finish()
     outputs = [n for n in area.list_dir(f"{work_key}/output") if n.startswith("part-")]
     text = "".join(area.read_bytes(f"{work_key}/output/{n}").decode() for n in outputs)
     reduction, timings = parse_output(text)
@@ -168,6 +189,7 @@ def run_pass_job(
         submitted=submitted,
         finished=finished,
         application_id=application_id,
+        tracking_url=application.tracking_url if application else "",
         hdfs_bytes_read=counters["read"],
         hdfs_bytes_written=counters["written"],
         input_bytes=len(lines),

@@ -46,7 +46,8 @@ class ClusterStatus:
         )
 
 
-def _get_json(url: str, timeout: float) -> dict[str, Any] | None:
+def get_json(url: str, timeout: float = 2.0) -> dict[str, Any] | None:
+    """The JSON a daemon's HTTP interface answers at ``url``; None if it does not answer."""
     try:
         with urllib.request.urlopen(url, timeout=timeout) as response:
             return json.load(response)
@@ -55,7 +56,7 @@ def _get_json(url: str, timeout: float) -> dict[str, Any] | None:
 
 
 def _jmx_bean(cluster: ClusterConfig, query: str, timeout: float) -> dict[str, Any] | None:
-    data = _get_json(cluster.http_url("NAMENODE_HTTP_PORT", query), timeout)
+    data = get_json(cluster.http_url("NAMENODE_HTTP_PORT", query), timeout)
     beans = (data or {}).get("beans") or []
     return beans[0] if beans else None
 
@@ -71,14 +72,14 @@ def cluster_status(cluster: ClusterConfig, timeout: float = 2.0) -> ClusterStatu
         status.capacity_bytes = int(state.get("CapacityTotal", 0))
         status.remaining_bytes = int(state.get("CapacityRemaining", 0))
         status.used_bytes = int(state.get("CapacityUsed", 0))
-    metrics = _get_json(cluster.http_url("RM_HTTP_PORT", RM_METRICS), timeout)
+    metrics = get_json(cluster.http_url("RM_HTTP_PORT", RM_METRICS), timeout)
     if metrics is not None and "clusterMetrics" in metrics:
         cluster_metrics = metrics["clusterMetrics"]
         status.yarn_up = True
         status.active_nodemanagers = int(cluster_metrics.get("activeNodes", 0))
         status.total_memory_mb = int(cluster_metrics.get("totalMB", 0))
         status.total_vcores = int(cluster_metrics.get("totalVirtualCores", 0))
-        apps = _get_json(cluster.http_url("RM_HTTP_PORT", RM_APPS), timeout) or {}
+        apps = get_json(cluster.http_url("RM_HTTP_PORT", RM_APPS), timeout) or {}
         status.running_applications = list(((apps.get("apps") or {}).get("app")) or [])
     return status
 

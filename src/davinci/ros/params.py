@@ -6,6 +6,8 @@ from pathlib import Path
 
 import rospy
 
+from davinci.hadoop.cluster import ClusterConfig
+from davinci.hadoop.environment import use_cluster
 from davinci.store import open_store
 
 
@@ -37,4 +39,16 @@ def open_store_from_params(state_dir: Path):
         return open_store(
             "local", root=Path(rospy.get_param("~store_root", str(state_dir / "store")))
         )
-    return open_store(kind, uri=rospy.get_param("~hdfs_uri", ""))
+    return open_store(kind, uri=hdfs_uri_from_params() if kind == "hdfs" else "")
+
+
+def hdfs_uri_from_params() -> str:
+    """``~hdfs_uri``; if empty, the NameNode of the cluster in ``~hadoop_state_dir`` (default:
+    `davinci hadoop`'s), read from its cluster.json, so ``store:=hdfs`` needs no port. This
+    process then uses that cluster's client environment (pydoop reads it on first use)."""
+    uri = rospy.get_param("~hdfs_uri", "")
+    if uri:
+        return uri
+    cluster = ClusterConfig.load(rospy.get_param("~hadoop_state_dir", "") or None)
+    use_cluster(cluster)
+    return cluster.namenode_uri
