@@ -5,6 +5,7 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -20,6 +21,7 @@ from davinci.io.bag import write_bag
 from davinci.sim import simulate
 from davinci.slam.config import SlamConfig
 from davinci.slam.mapping import MappingResult, run_mapping
+from davinci.slam.mapreduce import pass_windows
 
 TWO_PASSES = SlamConfig(particles=8, tasks=2, passes=2, seed=3)
 ONE_PASS = SlamConfig(particles=6, tasks=3, passes=1, seed=5)
@@ -50,18 +52,32 @@ def test_hadoop_and_local_backends_give_the_same_trajectory_and_map(
     hadoop_cluster: ClusterConfig, stream: ScanStream
 ) -> None:
     backend = HadoopBackend(hadoop_cluster.state_dir)
-    on_yarn = run_mapping(stream, TWO_PASSES, backend)
+    applications, reports = [], []
+    backend.on_application = applications.append
+    on_yarn = run_mapping(stream, TWO_PASSES, backend, lambda n: reports.append((time.time(), n)))
     local = local_result(stream, TWO_PASSES)
     np.testing.assert_array_equal(on_yarn.trajectory, local.trajectory)
     np.testing.assert_array_equal(on_yarn.log_odds, local.log_odds)
     assert on_yarn.report["backend"] == "hadoop"
     # One job per pass, one map task per island, each really run by YARN.
     assert len(backend.pass_results) == 2
+    assert [a.application_id for a in applications] == [
+        r.application_id for r in backend.pass_results
+    ]
     for result in backend.pass_results:
         assert result.application_id.startswith("application_")
+        rm_proxy = hadoop_cluster.http_url("RM_HTTP_PORT", f"/proxy/{result.application_id}/")
+        assert result.tracking_url == rm_proxy
         assert sorted(t["island"] for t in result.timings) == [0, 1]
         assert result.job_overhead > 0
         assert result.hdfs_bytes_read > 0
+    # Progress came from the map tasks' counters while the jobs ran, not only at their ends.
+    assert sum(n for _, n in reports) == len(stream) * TWO_PASSES.island_count
+    first = backend.pass_results[0]
+    start, stop = pass_windows(TWO_PASSES, len(stream))[0]
+    during = [n for t, n in reports if t < first.finished]
+    assert during, reports
+    assert 0 < sum(during) <= (stop - start) * TWO_PASSES.island_count
     # The job files are gone once the run is over; the uploaded log stays for the next run.
     assert backend.run_id not in hdfs_names(backend, "jobs")
     assert hdfs_names(backend, "inputs")

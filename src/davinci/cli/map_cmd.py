@@ -16,7 +16,6 @@ from davinci.slam.config import MODES, SlamConfig
 from davinci.slam.mapping import MappingResult, run_mapping
 from davinci.slam.outputs import write_outputs
 
-
 MIN_MAP_SIDE_M = 5.0
 """A fixed map smaller than a room is a mistake (cells taken for metres), not a request."""
 

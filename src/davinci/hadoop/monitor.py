@@ -1,9 +1,9 @@
 """Watch a submitted MapReduce job while it runs: its YARN application and its map tasks' counters.
 
 The job client (``pydoop submit``) logs ``Submitted application application_<ts>_<n>``; from
-then on the ResourceManager's REST API gives the application's state and tracking URL, and the
-job's ApplicationMaster (through the ResourceManager's web proxy) gives the job's counters, which
-include the running map tasks' own counters as they report them (every few seconds). FastSLAM's
+then on its ApplicationMaster, through the ResourceManager's web proxy (the tracking URL), gives
+the job's counters, which include the running map tasks' own counters as they report them
+(every few seconds). FastSLAM's
 map tasks count the scans they have filtered in ``DAvinCi/SCANS_FILTERED``: that is the job's
 real progress, where YARN's own map progress stays at 0 % until a task's one input line is done.
 """
@@ -42,10 +42,10 @@ def submitted_application(client_log: Path) -> str | None:
 
 
 def tracking_url(cluster: ClusterConfig, application_id: str) -> str:
-    """The application's page as the ResourceManager reports it (its web proxy's address)."""
-    report = get_json(cluster.http_url("RM_HTTP_PORT", f"/ws/v1/cluster/apps/{application_id}"))
-    url = ((report or {}).get("app") or {}).get("trackingUrl") or ""
-    return url or cluster.http_url("RM_HTTP_PORT", f"/cluster/app/{application_id}")
+    """The application's tracking URL: the ResourceManager's web proxy (embedded in the RM, as
+    ``yarn.web-proxy.address`` is unset), which shows the ApplicationMaster's job page while it
+    runs and the RM's application page after."""
+    return cluster.http_url("RM_HTTP_PORT", f"/proxy/{application_id}/")
 
 
 def job_counter(cluster: ClusterConfig, application_id: str, group: str, name: str) -> int | None:

@@ -24,11 +24,23 @@ def build_map_files(
     config = SlamConfig.from_dict(settings)
     total = len(stream) * config.island_count
     done = 0
+    where = ""
+
+    def report() -> None:
+        progress(0.95 * done / total, f"FastSLAM: {done}/{total} particle-island scans{where}")
 
     def scans_processed(count: int) -> None:
         nonlocal done
         done += count
-        progress(0.95 * done / total, f"FastSLAM: {done}/{total} particle-island scans")
+        report()
+
+    def application_submitted(application) -> None:
+        nonlocal where  # hadoop: the job status names the YARN application and its page
+        where = f" (YARN {application.application_id}: {application.tracking_url})"
+        report()
+
+    if hasattr(backend, "on_application"):
+        backend.on_application = application_submitted
 
     result = run_mapping(stream, config, backend, scans_processed)
     progress(0.97, "writing map files")
