@@ -11,6 +11,7 @@
 #include <nav_msgs/OccupancyGrid.h>
 #include <ros/ros.h>
 
+#include <cstdio>
 #include <string>
 
 class MapClient {
@@ -56,7 +57,9 @@ class MapClient {
     map_pub_.publish(grid);
     metadata_pub_.publish(grid.info);
     have_map_ = true;
-    ROS_INFO("davinci_map_client: %s", call.response.message.c_str());
+    // The server's message names the map, its version and its size in cells.
+    ROS_INFO("davinci_map_client: received %s at %.3f m/cell; published on %s",
+             call.response.message.c_str(), grid.info.resolution, map_pub_.getTopic().c_str());
     return true;
   }
 
@@ -86,6 +89,9 @@ class MapClient {
 };
 
 int main(int argc, char** argv) {
+  // Line-buffered even into a log file or a pipe (roslaunch output="log"), so each received map
+  // shows when it arrives, not when the buffer fills.
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);
   ros::init(argc, argv, "davinci_map_client");
   MapClient client;
   ros::spin();

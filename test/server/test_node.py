@@ -155,6 +155,12 @@ def test_robot_data_in_map_out_and_restarts(ros_test_node, intel_slices, tmp_pat
         latched = Latest("/davinci/map", OccupancyGrid).wait()
         assert latched.data == grid.data
         assert robot_map.wait().data == grid.data  # davinci_map_client's /map
+        client_log = tmp_path / "map_client.log"
+        received = "davinci_map_client: received map office version 1: "
+        deadline = time.monotonic() + 10
+        while received not in client_log.read_text() and time.monotonic() < deadline:
+            time.sleep(0.1)  # the client logs just after it publishes
+        assert "on /scout/map" in client_log.read_text().split(received, 1)[1].splitlines()[0]
 
         maps = call("/davinci/list_maps", ListMaps).maps
         assert [(m.name, m.version) for m in maps] == [("office", 1)]

@@ -4,7 +4,9 @@ The same map task and reduce functions as the local backend run inside pydoop ta
 (:mod:`davinci.hadoop.fastslam_job`), so for the same seed and config both backends give the
 same trajectory. The scan log is uploaded to HDFS once per content (``inputs/<sha16>/``) unless
 it is already there (``source_url``); a stream with no file behind it (a simulation in memory)
-is written as a bag first. Job files live under ``jobs/<run>/`` and are removed when the run
+is written as a bag first. The map tasks run from this machine's Python environment, packed and
+uploaded once per content (``envs/``, :mod:`davinci.hadoop.pyenv`), so no node needs the venv.
+Job files live under ``jobs/<run>/`` and are removed when the run
 ends or fails; :meth:`HadoopBackend.open_input` reads ``hdfs://`` inputs, and
 :meth:`HadoopBackend.publish` moves a finished run's outputs into
 ``runs/<run>/`` in one rename, so HDFS never shows a partial result.
@@ -26,6 +28,7 @@ from davinci.hadoop.driver import PassResult, ScanSource, run_pass_job
 from davinci.hadoop.environment import use_cluster
 from davinci.hadoop.errors import HadoopError
 from davinci.hadoop.monitor import Application
+from davinci.hadoop.pyenv import packed_environment
 from davinci.io import ScanStream, open_scan_stream
 from davinci.io.bag import write_bag
 from davinci.slam.records import decode_record
@@ -33,6 +36,8 @@ from davinci.store import BagStore
 from davinci.store.bag_info import sha256_of
 from davinci.store.hdfs import HdfsArea
 
+ENVIRONMENT_CACHE = Path.home() / ".cache" / "davinci"
+"""Where the packed task environments are kept between runs (one per content)."""
 FAULT_ENVIRONMENT = "DAVINCI_FAULT_CRASH_ISLANDS"
 """Comma-separated islands whose first map attempt crashes (fault injection for tests)."""
 
@@ -75,6 +80,7 @@ class HadoopBackend:
         self.pass_results: list[PassResult] = []
         self.on_application: Callable[[Application], None] | None = None
         self._source: ScanSource | None = None
+        self._environment_uri: str | None = None
 
     def run_pass(self, job: PassJob, progress: Callable[[int], None] | None = None) -> bytes:
         meta, _ = decode_record(job.tasks[0], "map_task")
@@ -88,6 +94,7 @@ class HadoopBackend:
                 f"{work}/pass-{meta['pass_index']}",
                 job.tasks,
                 source,
+                self._environment(),
                 faults=self.faults,
                 map_attempts=self.map_attempts,
                 job_name=f"davinci-fastslam {self.run_id} pass {meta['pass_index']}",
@@ -138,6 +145,16 @@ class HadoopBackend:
                 last_stamp=scans[-1].stamp,
             )
         return self._source
+
+    def _environment(self) -> str:
+        """The HDFS URI of the tasks' packed Python environment (packed and uploaded once)."""
+        if self._environment_uri is None:
+            archive = packed_environment(ENVIRONMENT_CACHE)
+            key = f"envs/{archive.name}"
+            if not self.area.exists(key):
+                self.area.write_atomic(key, archive)
+            self._environment_uri = f"{self.cluster.namenode_uri}{self.area.path(key)}"
+        return self._environment_uri
 
     def _upload(self, scans: ScanStream) -> str:
         local = Path(scans.source)

@@ -67,7 +67,7 @@ def run(args: argparse.Namespace) -> int:
 
     print(f"2/5 starting the DAvinCi server (master {master}, state in {state})")
     server, page = start_server(args, state, out / "server.log")
-    print(f"    web page: {page}")
+    print(f"    web page (while the demo runs): {page}")
     try:
         return drive_and_build(args, out, page, master, truth_path)
     finally:
@@ -122,7 +122,8 @@ def drive_and_build(args, out: Path, page: str, master: str, truth_path: Path) -
 
     version_dir = out / "state" / "maps" / MAP / str(status.map_version)
     score = ate_rmse(read_trajectory(version_dir / "trajectory.txt"), read_trajectory(truth_path))
-    print("5/5 the map is served")
+    serve = sys.stdin.isatty() if args.serve is None else args.serve
+    print("5/5 the map is served" if serve else "5/5 the map was built and served")
     print(f"    map image:       {version_dir / 'map.png'}")
     print(f"    map_server files: {version_dir / 'map.yaml'}")
     print(
@@ -130,6 +131,11 @@ def drive_and_build(args, out: Path, page: str, master: str, truth_path: Path) -
         f"(ATE RMSE {score.rmse:.3f} m against the simulator's ground truth)"
     )
     print(f"    simulated run:   {out / (ROBOT + '.png')}")
+    if not serve:
+        # The server stops with the demo: its web page and services would be dead links.
+        print("  the server has stopped; `davinci demo --serve` keeps it running (Ctrl-C stops")
+        print("  it) and prints its web page and the commands to look at the job and the map")
+        return 0
     print(f"    web page:        {page}")
     print("  look at it (in another shell, after `source env.sh`):")
     print(f"    export ROS_MASTER_URI={master}")
@@ -140,13 +146,11 @@ def drive_and_build(args, out: Path, page: str, master: str, truth_path: Path) -
         'width: 5, height: 5}"'
     )
     print("    rostopic echo -n1 /davinci/map_metadata")
-    serve = sys.stdin.isatty() if args.serve is None else args.serve
-    if serve:
-        print("the server keeps running; Ctrl-C stops it")
-        signal.signal(signal.SIGTERM, signal.default_int_handler)  # `kill` stops it cleanly too
-        signal.signal(signal.SIGINT, signal.default_int_handler)  # even if started with it ignored
-        with contextlib.suppress(KeyboardInterrupt):
-            signal.pause()
+    print("the server keeps running; Ctrl-C stops it")
+    signal.signal(signal.SIGTERM, signal.default_int_handler)  # `kill` stops it cleanly too
+    signal.signal(signal.SIGINT, signal.default_int_handler)  # even if started with it ignored
+    with contextlib.suppress(KeyboardInterrupt):
+        signal.pause()
     return 0
 
 

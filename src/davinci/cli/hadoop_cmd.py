@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from pathlib import Path
 
@@ -37,9 +38,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     fmt = actions.add_parser("format", help="write the configuration and an empty HDFS")
     fmt.add_argument(
         "--port-base",
-        type=int,
-        default=DEFAULT_PORT_BASE,
-        help=f"first of the cluster's consecutive loopback ports (default {DEFAULT_PORT_BASE})",
+        type=int,  # also converts a default taken from the environment, with argparse's error
+        default=os.environ.get("DAVINCI_HADOOP_PORT_BASE", DEFAULT_PORT_BASE),
+        help="first of the cluster's consecutive loopback ports (default: "
+        f"$DAVINCI_HADOOP_PORT_BASE or {DEFAULT_PORT_BASE})",
     )
     fmt.add_argument("--force", action="store_true", help="erase an existing HDFS")
     start = actions.add_parser("start", help="start the daemons and wait until ready")

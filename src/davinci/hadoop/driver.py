@@ -3,6 +3,7 @@
 HDFS layout of a run (under the store root, /davinci)::
 
     inputs/<sha16>/<file>             the scan log, uploaded once per content
+    envs/pyenv-<sha16>.tar.gz         the tasks' Python environment, uploaded once per content
     jobs/<run>/pass-<p>/input.txt     one base64 map task record per line
     jobs/<run>/pass-<p>/output/       the reducer's output (committed only if the job succeeds)
 """
@@ -24,6 +25,7 @@ from davinci.hadoop.cluster import ClusterConfig
 from davinci.hadoop.errors import HadoopError
 from davinci.hadoop.fastslam_job import REDUCTION_KEY, TIMING_KEY
 from davinci.hadoop.monitor import Application, JobMonitor
+from davinci.hadoop.pyenv import LINK_NAME, TASK_PYTHON, task_pythonpath
 from davinci.store.hdfs import HdfsArea
 
 JOB_MODULE = "davinci.hadoop.fastslam_job"
@@ -85,13 +87,24 @@ def job_properties(
 
 
 def submit_command(
-    job_name: str, input_path: str, output_path: str, source: ScanSource, properties: dict
+    job_name: str,
+    input_path: str,
+    output_path: str,
+    source: ScanSource,
+    properties: dict,
+    environment: str,
 ) -> list[str]:
+    """``pydoop submit`` of the FastSLAM module; ``environment`` is the HDFS URI of the packed
+    Python environment (:mod:`davinci.hadoop.pyenv`) the tasks run from, with the node's own
+    ``python3``: nothing of this machine's PATH or PYTHONPATH is passed to the tasks."""
     command = [
         str(Path(sys.executable).with_name("pydoop")),
         "submit",
         "--python-program",
-        sys.executable,
+        TASK_PYTHON,
+        "--no-override-env",
+        "--set-env",
+        f"PYTHONPATH={task_pythonpath()}",
         "--entry-point",
         "main",
         "--input-format",
@@ -102,6 +115,8 @@ def submit_command(
         job_name,
         "--cache-file",
         f"{source.hdfs_uri}#{source.link_name}",
+        "--cache-archive",
+        f"{environment}#{LINK_NAME}",
         "--log-level",
         "INFO",
     ]
@@ -129,6 +144,7 @@ def run_pass_job(
     work_key: str,
     tasks: list[bytes],
     source: ScanSource,
+    environment: str,
     faults: str = "",
     map_attempts: int | None = None,
     job_name: str = "davinci-fastslam",
@@ -151,6 +167,7 @@ def run_pass_job(
         area.path(f"{work_key}/output"),
         source,
         job_properties(source, len(tasks), faults, map_attempts),
+        environment,
     )
     env = cluster.client_env()
     env["HADOOP_ROOT_LOGGER"] = "INFO,console"  # the job client's counters and application id

@@ -24,12 +24,14 @@ import base64
 import json
 import os
 import socket
+import sys
 import time
 from typing import Any
 
 import pydoop.mapreduce.api as api
 import pydoop.mapreduce.pipes as pipes
 
+import davinci
 from davinci.io import ScanStream, open_scan_stream
 from davinci.slam.mapreduce import run_map_task, run_reduce
 from davinci.slam.records import decode_record
@@ -94,6 +96,10 @@ class IslandMapper(api.Mapper):
             "island": meta["island_index"],
             "attempt": attempt_number(conf),
             "host": socket.gethostname(),
+            # Which NodeManager ran it, and the Python it ran with (the shipped environment).
+            "node": f"{os.environ.get('NM_HOST')}:{os.environ.get('NM_PORT')}",
+            "python": sys.executable,
+            "davinci": davinci.__file__,
             "started": started,
             "finished": time.time(),
         }
