@@ -75,14 +75,19 @@ def running_pid(cluster: ClusterConfig, daemon: Daemon) -> int | None:
     return None
 
 
-def start_daemon(cluster: ClusterConfig, daemon: Daemon) -> int:
-    """Launch ``daemon`` detached (its own session) unless it already runs; returns its pid."""
+def start_daemon(
+    cluster: ClusterConfig, daemon: Daemon, base_env: dict[str, str] | None = None
+) -> int:
+    """Launch ``daemon`` detached (its own session) unless it already runs; returns its pid.
+
+    ``base_env`` (default: this process's) is the environment it starts from.
+    """
     pid = running_pid(cluster, daemon)
     if pid is not None:
         return pid
     cluster.pid_dir.mkdir(parents=True, exist_ok=True)
     cluster.log_dir.mkdir(parents=True, exist_ok=True)
-    env = cluster.client_env()
+    env = cluster.client_env(base_env)
     heap = cluster.daemon_heap_mb.get(daemon.name, 256)
     env["HADOOP_OPTS"] = f"-Xmx{heap}m -XX:+UseSerialGC"
     env["HADOOP_ROOT_LOGGER"] = "INFO,console"
