@@ -44,6 +44,8 @@ def test_catkin_make_install_runs_map_server_and_gateway(tmp_path: Path) -> None
     build = subprocess.run(
         [
             "catkin_make",
+            "-C",
+            str(workspace),
             "install",
             f"-DPYTHON_EXECUTABLE={sys.executable}",
             f"-DCMAKE_INSTALL_PREFIX={install}",
