@@ -157,7 +157,7 @@ def run(args: argparse.Namespace) -> int:
 
 
 def announce_application(application) -> None:
-    tqdm.write(f"YARN {application.application_id}: {application.tracking_url}")
+    tqdm.write(f"YARN {application.application_id}: {application.tracking_url}", file=sys.stderr)
 
 
 def summary(result: MappingResult) -> list[str]:
