@@ -17,9 +17,9 @@ from davinci.hadoop.errors import HadoopError
 from davinci.hadoop.lifecycle import format_cluster
 from davinci.io import ScanStream, open_scan_stream
 from davinci.io.bag import write_bag
+from davinci.pipeline.single import MappingResult, run_mapping
 from davinci.sim import simulate
 from davinci.slam.config import SlamConfig
-from davinci.slam.mapping import MappingResult, run_mapping
 
 TWO_PASSES = SlamConfig(particles=8, tasks=2, passes=2, seed=3)
 ONE_PASS = SlamConfig(particles=6, tasks=3, passes=1, seed=5)

@@ -19,9 +19,9 @@ from davinci.backends import get_backend
 from davinci.eval import ate_rmse, load_relations, relation_errors
 from davinci.io import open_scan_stream
 from davinci.io.trajectory import read_trajectory
+from davinci.pipeline.single import run_mapping
 from davinci.sim import simulate
 from davinci.slam.config import SlamConfig
-from davinci.slam.mapping import run_mapping
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2, 3])

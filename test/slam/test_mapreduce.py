@@ -6,8 +6,8 @@ from testpaths import INTEL_LOG
 
 from davinci.backends import get_backend
 from davinci.io import open_scan_stream
+from davinci.pipeline.single import run_mapping
 from davinci.slam.config import SlamConfig
-from davinci.slam.mapping import run_mapping
 from davinci.slam.mapreduce import plan_first_pass, run_map_task, run_reduce
 from davinci.slam.records import RecordError, decode_record, encode_record
 

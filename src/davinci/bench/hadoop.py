@@ -33,8 +33,8 @@ from davinci.hadoop.cluster import ClusterConfig, free_loopback_ports
 from davinci.hadoop.lifecycle import format_cluster, start_cluster, stop_cluster
 from davinci.hadoop.status import cluster_status
 from davinci.io import ScanStream, open_scan_stream
+from davinci.pipeline.single import run_mapping
 from davinci.slam.config import SlamConfig
-from davinci.slam.mapping import run_mapping
 
 ROOT = Path(__file__).resolve().parents[3]
 INTEL_LOG = ROOT.parent / "shared" / "datasets" / "intel" / "intel-raw.clf"

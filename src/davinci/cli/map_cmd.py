@@ -11,9 +11,9 @@ from tqdm import tqdm
 from davinci.backends import BACKENDS, get_backend
 from davinci.hadoop.errors import HadoopError
 from davinci.io import open_scan_stream
+from davinci.pipeline.outputs import write_outputs
+from davinci.pipeline.single import run_mapping
 from davinci.slam.config import MODES, SlamConfig
-from davinci.slam.mapping import run_mapping
-from davinci.slam.outputs import write_outputs
 
 
 def parse_size(text: str) -> tuple[int, int] | None:

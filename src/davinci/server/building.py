@@ -8,9 +8,9 @@ from typing import Any
 
 from davinci.backends import Backend
 from davinci.io import ScanStream
+from davinci.pipeline.outputs import write_outputs
+from davinci.pipeline.single import run_mapping
 from davinci.slam.config import SlamConfig
-from davinci.slam.mapping import run_mapping
-from davinci.slam.outputs import write_outputs
 
 
 def build_map_files(

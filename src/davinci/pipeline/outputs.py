@@ -8,7 +8,7 @@ from pathlib import Path
 
 from davinci.io.trajectory import write_trajectory
 from davinci.maps import OccupancyMap, render_png, write_map_server
-from davinci.slam.mapping import MappingResult
+from davinci.pipeline.single import MappingResult
 
 
 def occupancy_map(result: MappingResult) -> OccupancyMap:
