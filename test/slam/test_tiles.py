@@ -101,14 +101,14 @@ def test_the_reservation_before_a_map_update_covers_every_tile_it_writes():
     island = Island.starting_at(scans[0].odom_pose, 4)
     rng = np.random.default_rng(7)
     island_filter = IslandFilter(island, SlamConfig(resolution=0.05), 80.0, np.zeros(3), rng)
-    island_filter._start_maps(scans[0])
+    island_filter.start_maps(scans[0])
     no_returns = 0
     for scan in scans[1:]:
         island.poses = scan.odom_pose + rng.normal(0.0, [0.5, 0.5, 0.3], (4, 3))
         island.maps.tables[:] = 0  # unknown again: every tile written is a fresh copy
         island.maps.references[1:] = 0
         island.maps.pool[:2] = [0, 1]
-        island_filter._update_maps(scan)
+        island_filter.update_maps(scan)
         written = island.maps.tiles_in_use - 1
         laser_poses, ends, _ = island_filter._traced_beams(scan)
         assert written <= island_filter._tiles_in_reach(laser_poses, ends)

@@ -124,7 +124,7 @@ class IslandFilter:
         """One FastSLAM step with ``scan``; its poses go to ``trajectories[:, trajectory_slot]``."""
         island = self.island
         if island.geometry is None:
-            self._start_maps(scan)
+            self.start_maps(scan)
         else:
             island.poses = sample_motion_model_odometry(
                 island.last_odom, scan.odom_pose, island.poses, self.config.alphas, self.rng
@@ -133,12 +133,13 @@ class IslandFilter:
             island.log_weights += log_likelihoods
             island.accumulated += log_likelihoods
         island.last_odom = np.asarray(scan.odom_pose, dtype=np.float64)
-        self._update_maps(scan)
+        self.update_maps(scan)
         island.trajectories[:, trajectory_slot] = island.poses
         if self.config.mode == "rbpf":
             self._resample_if_degenerate()
 
-    def _start_maps(self, scan: Scan) -> None:
+    def start_maps(self, scan: Scan) -> None:
+        """Lay the island's grid round its first scan (or ``config.size`` round its first pose)."""
         island, config = self.island, self.config
         if config.size is not None:
             width, height = config.size
@@ -246,7 +247,9 @@ class IslandFilter:
         """The laser positions and hits the grid must cover (clearing beyond it is clipped)."""
         return np.concatenate([ends[:, returns].reshape(-1, 2), laser_poses[:, :2]])
 
-    def _update_maps(self, scan: Scan) -> None:
+    def update_maps(self, scan: Scan) -> None:
+        """Integrate ``scan`` into every particle's map at its current pose (Table 9.1), growing
+        the grid first if the scan reaches beyond it."""
         island, config = self.island, self.config
         laser_poses, ends, returns = self._traced_beams(scan)
         if config.size is None:
