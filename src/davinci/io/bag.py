@@ -121,13 +121,15 @@ def write_bag(path: str | Path, stream: ScanStream, robot: str | None = None) ->
     The bag is written under a temporary name and renamed when complete, so a reader never sees a
     half-written bag at ``path``.
     """
-    robot = robot or stream.robot
+    write_team_bag(path, {robot or stream.robot: stream})
+
+
+def write_team_bag(path: str | Path, streams: dict[str, ScanStream]) -> None:
+    """Write several robots' streams into one bag, each in its own namespace (robot -> stream),
+    messages in time order; atomically, like :func:`write_bag`."""
     path = Path(path)
-    if not stream.scans:
+    if not streams or any(not stream.scans for stream in streams.values()):
         raise ValueError("cannot write a bag of an empty scan stream")
-    odom_frame, base_frame, laser_frame = (
-        f"{robot}/{name}" for name in ("odom", "base_link", "laser")
-    )
     partial = path.with_name(f".{path.name}.partial")
     partial.unlink(missing_ok=True)
     with Writer(partial) as writer:
@@ -144,24 +146,49 @@ def write_bag(path: str | Path, stream: ScanStream, robot: str | None = None) ->
                 latching=latching,
             )
 
-        scan_topic = connection(f"/{robot}/scan", LASER_SCAN)
-        odom_topic = connection(f"/{robot}/odom", ODOMETRY)
         tf_topic = connection("/tf", TF_MESSAGE)
         tf_static_topic = connection("/tf_static", TF_MESSAGE, latching=1)
-
-        def write(topic, stamp: float, message, msgtype: str) -> None:
+        messages = []  # (stamp, robot order, message order, topic, message, type)
+        for number, (robot, stream) in enumerate(streams.items()):
+            scan_topic = connection(f"/{robot}/scan", LASER_SCAN)
+            odom_topic = connection(f"/{robot}/odom", ODOMETRY)
+            odom_frame, base_frame, laser_frame = (
+                f"{robot}/{name}" for name in ("odom", "base_link", "laser")
+            )
+            first = stream.scans[0].stamp
+            mount = _transform(first, base_frame, laser_frame, stream.laser_offset)
+            static = _T[TF_MESSAGE](transforms=[mount])
+            messages.append((first, number, 0, tf_static_topic, static, TF_MESSAGE))
+            for seq, scan in enumerate(stream):
+                odom_to_base = _transform(scan.stamp, odom_frame, base_frame, scan.odom_pose)
+                tf = _T[TF_MESSAGE](transforms=[odom_to_base])
+                odometry = _odometry(scan, seq, odom_frame, base_frame)
+                laser = _laser_scan(scan, seq, laser_frame, stream.max_range)
+                messages += [
+                    (scan.stamp, number, 3 * seq + 1, odom_topic, odometry, ODOMETRY),
+                    (scan.stamp, number, 3 * seq + 2, tf_topic, tf, TF_MESSAGE),
+                    (scan.stamp, number, 3 * seq + 3, scan_topic, laser, LASER_SCAN),
+                ]
+        messages.sort(key=lambda entry: entry[:3])
+        for stamp, _, _, topic, message, msgtype in messages:
             writer.write(topic, round(stamp * 1e9), TYPESTORE.serialize_ros1(message, msgtype))
-
-        first = stream.scans[0].stamp
-        mount = _transform(first, base_frame, laser_frame, stream.laser_offset)
-        write(tf_static_topic, first, _T[TF_MESSAGE](transforms=[mount]), TF_MESSAGE)
-        for seq, scan in enumerate(stream):
-            odom_to_base = _transform(scan.stamp, odom_frame, base_frame, scan.odom_pose)
-            write(odom_topic, scan.stamp, _odometry(scan, seq, odom_frame, base_frame), ODOMETRY)
-            write(tf_topic, scan.stamp, _T[TF_MESSAGE](transforms=[odom_to_base]), TF_MESSAGE)
-            message = _laser_scan(scan, seq, laser_frame, stream.max_range)
-            write(scan_topic, scan.stamp, message, LASER_SCAN)
     os.replace(partial, path)
+
+
+def bag_robots(path: str | Path) -> list[str]:
+    """The robots whose laser scans a bag holds: the namespaces of its LaserScan topics."""
+    path = Path(path)
+    try:
+        with AnyReader([path], default_typestore=TYPESTORE) as reader:
+            topics = [c.topic for c in reader.connections if c.msgtype == LASER_SCAN]
+    except Exception as error:  # rosbags raises several types for a damaged bag
+        raise DataError(path, f"cannot read bag: {error}") from None
+    return sorted({_robot_of(topic) for topic in topics})
+
+
+def _robot_of(scan_topic: str) -> str:
+    """The robot of ``/<robot>/scan`` (a bare ``/scan``: robot1)."""
+    return scan_topic.strip("/").rsplit("/", 1)[0] or "robot1"
 
 
 @dataclass(frozen=True)
@@ -284,8 +311,7 @@ def _read_stream(path: Path, reader: AnyReader, topics: _Topics) -> ScanStream:
         for (stamp, ranges, angles), pose in zip(kept, paired, strict=True)
     ]
     offset = _laser_offset(reader, topics, base_frame, laser_frame)
-    robot = topics.scan.topic.strip("/").rsplit("/", 1)[0] or "robot1"
-    return ScanStream(str(path), max_range, offset, stream_scans, robot)
+    return ScanStream(str(path), max_range, offset, stream_scans, _robot_of(topics.scan.topic))
 
 
 def _laser_offset(
