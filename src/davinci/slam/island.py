@@ -19,7 +19,7 @@ from davinci.io import Scan
 from davinci.slam.config import SlamConfig
 from davinci.slam.correlation import map_correlation
 from davinci.slam.grid import TILE, GridGeometry, to_fixed_log_odds
-from davinci.slam.likelihood_field import usable_beams
+from davinci.slam.likelihood_field import beam_returns, usable_beams
 from davinci.slam.motion import sample_motion_model_odometry, wrap_angle
 from davinci.slam.occupancy import integrate_scans
 from davinci.slam.raycast import beam_endpoints, laser_poses_of, ray_buffer
@@ -236,7 +236,7 @@ class IslandFilter:
         (K, n, 2), which beams end in a hit (n,)): a return within the cap is traced to it, any
         other beam to the cap."""
         laser_poses = laser_poses_of(self.island.poses, self.laser_offset)
-        returns = (scan.ranges < self.max_range) & (scan.ranges <= self.config.range_cap)
+        returns = beam_returns(scan.ranges, self.max_range, self.config.range_cap)
         lengths = np.where(returns, scan.ranges, self.config.range_cap)
         ends = beam_endpoints(laser_poses, lengths, scan.angles).reshape(len(laser_poses), -1, 2)
         return laser_poses, ends, returns

@@ -26,6 +26,13 @@ FREE_STEP_CELLS = math.sqrt(2.0)
 """How far before the endpoint (in cells) the "beam came through free space" cell is looked at."""
 
 
+def beam_returns(ranges: np.ndarray, max_range: float, range_cap: float = math.inf) -> np.ndarray:
+    """Which beams came back from an obstacle: below the laser's ``max_range`` (at or beyond it,
+    or NaN, means no return) and within ``range_cap``, the farthest a reading is trusted."""
+    ranges = np.asarray(ranges)
+    return (ranges < max_range) & (ranges <= range_cap)
+
+
 def usable_beams(
     ranges: np.ndarray, angles: np.ndarray, max_range: float, range_cap: float, skip: int
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -33,7 +40,7 @@ def usable_beams(
 
     Returns ``(hits, directions)``, both (n, 2): the endpoint and the beam's unit direction.
     """
-    keep = (ranges < max_range) & (ranges <= range_cap)
+    keep = beam_returns(ranges, max_range, range_cap)
     keep[np.arange(len(ranges)) % (skip + 1) != 0] = False
     directions = np.stack([np.cos(angles[keep]), np.sin(angles[keep])], axis=1)
     return directions * ranges[keep, None], directions

@@ -1,0 +1,5 @@
+"""Registration: where a scan (or a map) fits a map, without a pose hint if need be."""
+
+from davinci.registration.correlative import GlobalMatcher, Match, scan_points
+
+__all__ = ["GlobalMatcher", "Match", "scan_points"]

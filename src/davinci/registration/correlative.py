@@ -1,0 +1,540 @@
+"""Global scan-to-map matching: branch-and-bound correlative scan matching.
+
+The score of a pose is the mean, over the scan's points placed at that pose, of a smoothed
+likelihood field of the map, ``L = exp(-d^2 / (2 sigma^2))`` with ``d`` the distance to the
+nearest occupied cell (Probabilistic Robotics Table 6.3's ``prob(dist, sigma_hit)``, scaled to 1
+on an obstacle): 1 when every point lands on a wall, 0 when none lands near one.
+
+The search is Olson's exhaustive correlative matcher ("Real-time correlative scan matching",
+ICRA 2009) made fast by branch and bound as in Hess et al. ("Real-time loop closure in 2D LIDAR
+SLAM", ICRA 2016): a node is a box of translations (whole cells) times an interval of headings,
+and its score bound comes from likelihood grids max-pooled once per map (scipy.ndimage). Unlike
+Hess et al., who enumerate the headings and bound only (x, y), the headings are branched on too:
+a point at ``|p|`` cells from the robot, seen from anywhere in a node of half-width ``a`` cells
+and heading half-width ``beta``, lands within Chebyshev distance ``a + |p| beta`` of where it
+lands from the node's centre, so the grid max-pooled over that radius bounds its term. Near
+points then prune a node long before far ones stop saturating. Leaves are single cells and
+headings ``dtheta`` apart, with ``dtheta`` such that a typical point moves half a cell between two
+(Hess et al. eq. 7). The search is depth-first, children best bound first; candidates are only
+where the robot can stand (near known free space). The best leaf is then refined to sub-cell
+precision by hill climbing on the bilinearly interpolated field, and its covariance comes from
+the likelihood surface around it (Olson 2009, Sec. IV-C).
+
+A second, thresholded search outside a neighbourhood of the best leaf looks for a distinct peak
+nearly as good: if there is one, the scan does not say where the robot is, and the match is
+refused rather than guessed.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+
+import numpy as np
+from numba import njit
+from scipy import ndimage
+
+from davinci.maps.occupancy_map import UNKNOWN, OccupancyMap
+from davinci.slam.likelihood_field import beam_returns
+
+OCCUPIED_PERCENT = 65
+"""Cells above map_server's default occupied_thresh (0.65) are obstacles."""
+FREE_PERCENT = 19.6
+"""Cells below map_server's default free_thresh (0.196) are free space."""
+LEVEL_RADII = (0, 1, 2, 3, 4, 5, 6, 8, 10, 12, 16, 20, 24, 32, 48, 64)
+"""Radii (cells) of the max-pooled grids; a point whose reach exceeds the last bounds by 1."""
+FULL = 255
+"""A likelihood of 1 in the grids' fixed point (uint8 keeps every grid in a few MiB of cache)."""
+STACK_SIZE = 4096
+Z_HIT, Z_RANDOM = 0.9, 0.1
+"""Mixture weights of the per-point likelihood (Table 6.3) used for the covariance only."""
+
+
+@dataclass(frozen=True)
+class Match:
+    """Where a scan fits the map."""
+
+    pose: np.ndarray
+    """(3,) x, y, theta in the map frame of the frame the points are given in."""
+    score: float
+    """0..1: the mean smoothed likelihood of the points, about the fraction on map structure."""
+    covariance: np.ndarray
+    """(3, 3) of (x, y, theta) from the score surface around the optimum (m^2, rad^2)."""
+
+
+@dataclass(frozen=True)
+class MatcherTuning:
+    """The matcher's knobs (GlobalMatcher's ``**tuning``)."""
+
+    sigma: float = 0.05
+    """Metres: the likelihood field's standard deviation."""
+    free_margin: float = 0.15
+    """Metres: the robot may stand this close to known free space (it is never inside a wall)."""
+    ambiguity_ratio: float = 0.9
+    """A distinct peak scoring this fraction of the best makes the match ambiguous."""
+    distinct_distance: float = 1.0
+    """Metres: poses farther apart than this (or ``distinct_angle``) are distinct peaks."""
+    distinct_angle: float = 0.35
+    """Radians."""
+    angular_step: float = 0.0
+    """Radians between leaf headings; 0: half a cell of motion at the 95th percentile range."""
+    min_points: int = 20
+    """Fewer returns than this are too few to say anything."""
+
+    def __post_init__(self) -> None:
+        for name in ("sigma", "distinct_distance", "distinct_angle"):
+            if not getattr(self, name) > 0:
+                raise ValueError(f"{name} must be > 0, got {getattr(self, name)}")
+        if not 0 < self.ambiguity_ratio <= 1:
+            raise ValueError(f"ambiguity_ratio must lie in (0, 1], got {self.ambiguity_ratio}")
+        if self.free_margin < 0 or self.angular_step < 0 or self.min_points < 1:
+            raise ValueError("free_margin and angular_step must be >= 0, min_points >= 1")
+
+
+def scan_points(
+    ranges: np.ndarray,
+    angles: np.ndarray,
+    max_range: float,
+    laser_offset: tuple[float, float, float] | np.ndarray = (0.0, 0.0, 0.0),
+) -> np.ndarray:
+    """The returns of a scan as (N, 2) points in the robot's base frame.
+
+    ``laser_offset`` is the laser's pose (x, y, theta) in the base frame; beams without a return
+    (see davinci.slam.likelihood_field.beam_returns) are left out.
+    """
+    ranges = np.asarray(ranges, dtype=np.float64)
+    angles = np.asarray(angles, dtype=np.float64)
+    if ranges.shape != angles.shape or ranges.ndim != 1:
+        raise ValueError(f"ranges {ranges.shape} and angles {angles.shape} must be equal 1-D")
+    keep = beam_returns(ranges, max_range)
+    x, y, theta = (float(value) for value in laser_offset)
+    headings = theta + angles[keep]
+    return np.column_stack(
+        (x + ranges[keep] * np.cos(headings), y + ranges[keep] * np.sin(headings))
+    )
+
+
+class GlobalMatcher:
+    """Finds where a scan fits an occupancy map, over the whole map and all headings if need be.
+
+    Built once per map (the likelihood grids cost a fraction of a second); ``match`` is then
+    thread-safe and reusable for any number of scans.
+    """
+
+    def __init__(self, occupancy: OccupancyMap, *, max_range: float = 30.0, **tuning) -> None:
+        if not max_range > 0:
+            raise ValueError(f"max_range must be > 0 m, got {max_range}")
+        try:
+            self.tuning = MatcherTuning(**tuning)
+        except TypeError:
+            known = ", ".join(f.name for f in fields(MatcherTuning))
+            raise ValueError(
+                f"unknown matcher tuning in {sorted(tuning)} (known: {known})"
+            ) from None
+        self.map = occupancy
+        self.max_range = float(max_range)
+        resolution = occupancy.resolution
+        occupied = occupancy.data > OCCUPIED_PERCENT
+        if not occupied.any():
+            raise ValueError("the map has no occupied cells: nothing to match a scan against")
+        distance = ndimage.distance_transform_edt(~occupied, sampling=resolution)
+        self.field = np.exp(-0.5 * (distance / self.tuning.sigma) ** 2)
+        self.pad = LEVEL_RADII[-1] + 1
+        padded = np.pad(np.rint(self.field * FULL).astype(np.uint8), self.pad)
+        self.levels = np.stack(
+            [
+                padded if r == 0 else ndimage.maximum_filter(padded, size=2 * r + 1)
+                for r in LEVEL_RADII
+            ]
+        )
+        self.radius_level = np.searchsorted(np.array(LEVEL_RADII), np.arange(LEVEL_RADII[-1] + 1))
+        free = (occupancy.data != UNKNOWN) & (occupancy.data < FREE_PERCENT)
+        margin = round(self.tuning.free_margin / resolution)
+        if margin:
+            free = ndimage.binary_dilation(free, iterations=margin)
+        self.standable = np.zeros((occupancy.height + 1, occupancy.width + 1), np.int64)
+        self.standable[1:, 1:] = free.cumsum(0).cumsum(1)
+
+    def match(
+        self,
+        points: np.ndarray,
+        hint: tuple[np.ndarray, float, float] | None = None,
+        min_score: float = 0.5,
+    ) -> Match | None:
+        """The pose of the points' frame in the map, or None if no pose scores ``min_score`` or
+        the best is ambiguous (a distinct pose nearly as good).
+
+        ``points``: (N, 2) in the robot's frame. ``hint``: (pose (3,), linear window m, angular
+        window rad): search only within those of the pose; None: the whole map, every heading.
+        """
+        points = np.asarray(points, dtype=np.float64)
+        if points.ndim != 2 or points.shape[1] != 2 or not np.isfinite(points).all():
+            raise ValueError(f"points must be finite (N, 2), got shape {points.shape}")
+        if not 0 <= min_score <= 1:
+            raise ValueError(f"min_score must lie in [0, 1], got {min_score}")
+        norms = np.hypot(points[:, 0], points[:, 1])
+        points = points[norms <= self.max_range]
+        if len(points) < self.tuning.min_points:
+            return None
+        space = self._search_space(points, hint)
+        need = max(1, math.ceil(min_score * FULL * len(space.px)))
+        best, leaf = _branch_and_bound(*self._kernel_args(space), need, _NO_EXCLUSION, False)
+        if best < 0:
+            return None
+        exclusion = np.array(
+            [
+                *leaf,
+                math.ceil(self.tuning.distinct_distance / self.map.resolution),
+                math.ceil(self.tuning.distinct_angle / space.dtheta),
+                space.circular,
+            ],
+            dtype=np.int64,
+        )
+        rival_need = max(need, math.ceil(self.tuning.ambiguity_ratio * best))
+        rival, _ = _branch_and_bound(*self._kernel_args(space), rival_need, exclusion, True)
+        if rival >= 0:
+            return None
+        grid_pose = np.array(
+            [leaf[0] + 0.5, leaf[1] + 0.5, space.theta_lo + leaf[2] * space.dtheta]
+        )
+        grid_pose = _refine(self.field, space.px, space.py, grid_pose, space.dtheta)
+        score = _mean_field(self.field, space.px, space.py, grid_pose)
+        if score < min_score:
+            return None
+        covariance = _surface_covariance(self.field, space.px, space.py, grid_pose, space.dtheta)
+        return Match(self._map_pose(grid_pose), score, self._map_covariance(covariance))
+
+    # ---- frames: the search runs in the grid's frame, in cells ----------------------------------
+
+    def _search_space(self, points: np.ndarray, hint) -> _SearchSpace:
+        resolution = self.map.resolution
+        cells = points / resolution
+        norms = np.hypot(cells[:, 0], cells[:, 1])
+        # Near points first: their bounds are the tight ones, so a node is cut after fewer points.
+        order = np.argsort(norms, kind="stable")
+        cells, norms = cells[order], norms[order]
+        typical = max(float(np.percentile(norms, 95)), 1.0)
+        dtheta = self.tuning.angular_step or 1.0 / typical
+        width, height = self.map.width, self.map.height
+        if hint is None:
+            n_theta = math.ceil(2 * math.pi / dtheta)
+            dtheta, theta_lo, circular = 2 * math.pi / n_theta, -math.pi, 1
+            box = (0, width - 1, 0, height - 1)
+        else:
+            pose, linear, angular = hint
+            if not (linear >= 0 and angular >= 0):
+                raise ValueError(f"hint windows must be >= 0, got {linear} m, {angular} rad")
+            pose = np.asarray(pose, dtype=np.float64).reshape(3)
+            column, row = self.map.world_to_grid(pose[None, :2])[0] - 0.5
+            reach = math.ceil(linear / resolution)
+            box = (
+                max(0, round(column) - reach),
+                min(width - 1, round(column) + reach),
+                max(0, round(row) - reach),
+                min(height - 1, round(row) + reach),
+            )
+            if 2 * angular >= 2 * math.pi:
+                n_theta = math.ceil(2 * math.pi / dtheta)
+                dtheta, theta_lo, circular = 2 * math.pi / n_theta, -math.pi, 1
+            else:
+                half = math.ceil(angular / dtheta)
+                n_theta, circular = 2 * half + 1, 0
+                theta_lo = pose[2] - self.map.origin[2] - half * dtheta
+        return _SearchSpace(
+            np.ascontiguousarray(cells[:, 0]),
+            np.ascontiguousarray(cells[:, 1]),
+            norms,
+            float(dtheta),
+            float(theta_lo),
+            int(n_theta),
+            circular,
+            box,
+        )
+
+    def _kernel_args(self, space: _SearchSpace) -> tuple:
+        return (
+            self.levels,
+            self.radius_level,
+            self.standable,
+            self.pad,
+            space.px,
+            space.py,
+            space.norms,
+            space.theta_lo,
+            space.dtheta,
+            space.n_theta,
+            np.array(space.box, dtype=np.int64),
+        )
+
+    def _map_pose(self, grid_pose: np.ndarray) -> np.ndarray:
+        x, y = self.map.grid_to_world(grid_pose[None, :2])[0]
+        theta = grid_pose[2] + self.map.origin[2]
+        return np.array([x, y, math.atan2(math.sin(theta), math.cos(theta))])
+
+    def _map_covariance(self, grid_covariance: np.ndarray) -> np.ndarray:
+        yaw, resolution = self.map.origin[2], self.map.resolution
+        rotation = np.eye(3)
+        rotation[:2, :2] = resolution * np.array(
+            [[math.cos(yaw), -math.sin(yaw)], [math.sin(yaw), math.cos(yaw)]]
+        )
+        return rotation @ grid_covariance @ rotation.T
+
+
+@dataclass(frozen=True)
+class _SearchSpace:
+    """Points in cells and the lattice of leaf poses (grid frame): cells x headings."""
+
+    px: np.ndarray
+    py: np.ndarray
+    norms: np.ndarray
+    dtheta: float
+    theta_lo: float
+    n_theta: int
+    circular: int
+    """1 when the headings go all the way round (angular distances wrap)."""
+    box: tuple[int, int, int, int]
+    """Robot cells column0, column1, row0, row1 (inclusive)."""
+
+
+_NO_EXCLUSION = np.array([0, 0, 0, -1, -1, 0], dtype=np.int64)
+"""(column, row, heading, cell radius, heading radius, circular): radius -1 excludes nothing."""
+
+
+@njit(cache=True)
+def _node_sum(levels, radius_level, pad, px, py, norms, theta, cx, cy, reach, beta, need):
+    """Upper bound (fixed point, summed over points) of the score of every pose within
+    ``reach`` cells (Chebyshev) of (cx, cy) and ``beta`` of ``theta``; -1 once it cannot reach
+    ``need``. With reach = beta = 0 it is the exact score of that pose."""
+    cos, sin = math.cos(theta), math.sin(theta)
+    height, width = levels.shape[1], levels.shape[2]
+    largest = radius_level.shape[0] - 1
+    count = px.shape[0]
+    total = 0
+    for i in range(count):
+        radius = math.ceil(reach + norms[i] * beta - 1e-9)
+        if radius > largest:
+            total += FULL
+        else:
+            column = math.floor(cos * px[i] - sin * py[i] + cx) + pad
+            row = math.floor(sin * px[i] + cos * py[i] + cy) + pad
+            if 0 <= row < height and 0 <= column < width:
+                total += levels[radius_level[radius], row, column]
+        if total + FULL * (count - 1 - i) < need:
+            return -1
+    return total
+
+
+@njit(cache=True)
+def _standable_count(standable, x0, x1, y0, y1):
+    return (
+        standable[y1 + 1, x1 + 1]
+        - standable[y0, x1 + 1]
+        - standable[y1 + 1, x0]
+        + standable[y0, x0]
+    )
+
+
+@njit(cache=True)
+def _heading_gap(a, b, n_theta, circular):
+    gap = abs(a - b)
+    return min(gap, n_theta - gap) if circular else gap
+
+
+@njit(cache=True)
+def _excluded(node, exclusion, n_theta):
+    """Whether every pose of the node lies within the exclusion zone around the best leaf."""
+    if exclusion[3] < 0:
+        return False
+    column, row, heading, cells, headings, circular = exclusion
+    if node[0] < column - cells or node[1] > column + cells:
+        return False
+    if node[2] < row - cells or node[3] > row + cells:
+        return False
+    if node[5] - node[4] > 2 * headings:
+        return False
+    return (
+        _heading_gap(node[4], heading, n_theta, circular) <= headings
+        and _heading_gap(node[5], heading, n_theta, circular) <= headings
+    )
+
+
+@njit(cache=True)
+def _branch_and_bound(
+    levels,
+    radius_level,
+    standable,
+    pad,
+    px,
+    py,
+    norms,
+    theta_lo,
+    dtheta,
+    n_theta,
+    box,
+    need,
+    exclusion,
+    first,
+):
+    """Depth-first branch and bound over nodes (column0, column1, row0, row1, heading0,
+    heading1), inclusive ranges. Returns (best fixed-point sum, (column, row, heading)) of the
+    best leaf scoring at least ``need`` outside the exclusion zone ((-1, ...) if none); with
+    ``first``, the first such leaf."""
+    farthest = norms.max()
+    nodes = np.empty((STACK_SIZE, 6), np.int64)
+    bounds = np.empty(STACK_SIZE, np.int64)
+    nodes[0] = (box[0], box[1], box[2], box[3], 0, n_theta - 1)
+    bounds[0] = FULL * px.shape[0]
+    top = 1
+    best = -1
+    leaf = np.array([-1, -1, -1], np.int64)
+    children = np.empty((8, 6), np.int64)
+    child_bounds = np.empty(8, np.int64)
+    while top > 0:
+        top -= 1
+        node = nodes[top].copy()
+        if bounds[top] < max(need, best + 1):
+            continue
+        if node[0] == node[1] and node[2] == node[3] and node[4] == node[5]:
+            best = bounds[top]
+            leaf[:] = (node[0], node[2], node[4])
+            if first:
+                break
+            continue
+        half_xy = max(node[1] - node[0], node[3] - node[2]) / 2.0
+        half_theta = (node[5] - node[4]) * dtheta / 2.0
+        split_theta = node[5] > node[4] and (half_theta * farthest >= half_xy or half_xy == 0)
+        count = 0
+        if split_theta:
+            middle = (node[4] + node[5]) // 2
+            children[0] = node
+            children[0, 5] = middle
+            children[1] = node
+            children[1, 4] = middle + 1
+            count = 2
+        else:
+            mx, my = (node[0] + node[1]) // 2, (node[2] + node[3]) // 2
+            for xs in ((node[0], mx), (mx + 1, node[1])):
+                if xs[0] > xs[1]:
+                    continue
+                for ys in ((node[2], my), (my + 1, node[3])):
+                    if ys[0] > ys[1]:
+                        continue
+                    children[count] = (xs[0], xs[1], ys[0], ys[1], node[4], node[5])
+                    count += 1
+        kept = 0
+        threshold = max(need, best + 1)
+        for c in range(count):
+            child = children[c]
+            if _standable_count(standable, child[0], child[1], child[2], child[3]) == 0:
+                continue
+            if _excluded(child, exclusion, n_theta):
+                continue
+            cx = (child[0] + child[1]) / 2.0 + 0.5
+            cy = (child[2] + child[3]) / 2.0 + 0.5
+            reach = max(child[1] - child[0], child[3] - child[2]) / 2.0
+            theta = theta_lo + (child[4] + child[5]) / 2.0 * dtheta
+            beta = (child[5] - child[4]) * dtheta / 2.0
+            bound = _node_sum(
+                levels, radius_level, pad, px, py, norms, theta, cx, cy, reach, beta, threshold
+            )
+            if bound >= threshold:
+                children[kept] = child
+                child_bounds[kept] = bound
+                kept += 1
+        order = np.argsort(child_bounds[:kept])
+        for k in order:  # ascending: the best child ends on top of the stack
+            nodes[top] = children[k]
+            bounds[top] = child_bounds[k]
+            top += 1
+    return best, leaf
+
+
+@njit(cache=True)
+def _bilinear(field, x, y):
+    """The field at continuous grid coordinates (cell centres at +0.5), 0 outside the map."""
+    fx, fy = x - 0.5, y - 0.5
+    x0, y0 = math.floor(fx), math.floor(fy)
+    tx, ty = fx - x0, fy - y0
+    height, width = field.shape
+    value = 0.0
+    for dy, wy in ((0, 1.0 - ty), (1, ty)):
+        for dx, wx in ((0, 1.0 - tx), (1, tx)):
+            row, column = y0 + dy, x0 + dx
+            if 0 <= row < height and 0 <= column < width:
+                value += wy * wx * field[row, column]
+    return value
+
+
+@njit(cache=True)
+def _mean_field(field, px, py, pose):
+    cos, sin = math.cos(pose[2]), math.sin(pose[2])
+    total = 0.0
+    for i in range(px.shape[0]):
+        total += _bilinear(
+            field, cos * px[i] - sin * py[i] + pose[0], sin * px[i] + cos * py[i] + pose[1]
+        )
+    return total / px.shape[0]
+
+
+@njit(cache=True)
+def _refine(field, px, py, pose, dtheta):
+    """Hill climbing from the best leaf (GMapping's matcher): try a step each way along x, y and
+    theta, take the best, halve the steps when none improves, until they are tiny."""
+    pose = pose.copy()
+    steps = np.array([0.5, 0.5, dtheta])
+    best = _mean_field(field, px, py, pose)
+    for _ in range(64):
+        moved = False
+        trial = pose.copy()
+        for axis in range(3):
+            for sign in (-1.0, 1.0):
+                trial[:] = pose
+                trial[axis] += sign * steps[axis]
+                score = _mean_field(field, px, py, trial)
+                if score > best:
+                    best, candidate, moved = score, trial.copy(), True
+        if moved:
+            pose = candidate
+        else:
+            steps /= 2.0
+            if steps[0] < 0.01:
+                break
+    return pose
+
+
+@njit(cache=True)
+def _surface_covariance(field, px, py, pose, dtheta):
+    """Covariance of the pose (grid frame: cells, rad) from the likelihood on a 7 x 7 x 7 lattice
+    around it (Olson 2009, eq. 15-17): each pose weighted by prod(z_hit L + z_random) over the
+    points (Table 6.3), normalised by the best; a lattice step's quantisation variance added."""
+    steps = np.array([0.5, 0.5, dtheta / 2.0])
+    samples = np.empty((343, 3))
+    log_weights = np.empty(343)
+    trial = np.empty(3)
+    k = 0
+    for i in range(-3, 4):
+        for j in range(-3, 4):
+            for m in range(-3, 4):
+                trial[0] = pose[0] + i * steps[0]
+                trial[1] = pose[1] + j * steps[1]
+                trial[2] = pose[2] + m * steps[2]
+                cos, sin = math.cos(trial[2]), math.sin(trial[2])
+                log_likelihood = 0.0
+                for p in range(px.shape[0]):
+                    value = _bilinear(
+                        field,
+                        cos * px[p] - sin * py[p] + trial[0],
+                        sin * px[p] + cos * py[p] + trial[1],
+                    )
+                    log_likelihood += math.log(Z_HIT * value + Z_RANDOM)
+                samples[k] = (i * steps[0], j * steps[1], m * steps[2])
+                log_weights[k] = log_likelihood
+                k += 1
+    weights = np.exp(log_weights - log_weights.max())
+    total = weights.sum()
+    mean = (samples * weights[:, None]).sum(axis=0) / total
+    centred = samples - mean
+    covariance = (centred * weights[:, None]).T @ centred / total
+    for axis in range(3):
+        covariance[axis, axis] += steps[axis] ** 2 / 12.0
+    return covariance
