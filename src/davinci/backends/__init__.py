@@ -1,8 +1,10 @@
 """Where map tasks run: the Backend interface and the registry of backends by name.
 
 A backend executes one pass of a FastSLAM run: all its map tasks (:func:`run_map_task`), then the
-reduce (:func:`run_reduce`), and returns the reduction record. The embedded default is ``local``
-(a process pool on this machine); the Hadoop backend runs the same functions as a MapReduce job.
+reduce (:func:`run_reduce`), and returns the reduction record; or a team build: every robot
+batch's map tasks, then the team reduce (:func:`davinci.team.mapreduce.run_team_reduce`). The
+embedded default is ``local`` (a process pool on this machine); the Hadoop backend runs the same
+functions as a MapReduce job.
 """
 
 from __future__ import annotations
@@ -13,6 +15,8 @@ from dataclasses import dataclass
 from typing import Protocol
 
 from davinci.io import ScanStream
+from davinci.maps import OccupancyMap
+from davinci.team.config import TeamConfig
 
 
 @dataclass(frozen=True)
@@ -24,6 +28,17 @@ class PassJob:
     """The whole stream (each task picks its own window); ``scans.source`` names the file."""
 
 
+@dataclass(frozen=True)
+class TeamJob:
+    """A team build: every batch's map tasks (meta ``batch`` indexes ``streams``), the team
+    reduce's settings, and the map it refines (None: a new map)."""
+
+    tasks: list[bytes]
+    streams: list[ScanStream]
+    team: TeamConfig
+    base_map: OccupancyMap | None = None
+
+
 class Backend(Protocol):
     name: str
 
@@ -32,6 +47,10 @@ class Backend(Protocol):
 
         ``progress`` is called (in the caller's process) with the number of scans just processed.
         """
+        ...
+
+    def run_team(self, job: TeamJob, progress: Callable[[int], None] | None = None) -> bytes:
+        """Run every batch's map tasks and the team reduce; return the team_reduction record."""
         ...
 
 

@@ -8,25 +8,33 @@ import queue
 from collections.abc import Callable
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
-from davinci.backends import PassJob
+from davinci.backends import PassJob, TeamJob
 from davinci.io import ScanStream
 from davinci.slam.mapreduce import run_map_task, run_reduce
+from davinci.slam.records import decode_record
+from davinci.team.mapreduce import run_team_reduce
 
 PROGRESS_POLL_SECONDS = 0.2
 
-_worker_scans: ScanStream | None = None
+_worker_streams: list[ScanStream] = []
 _worker_progress: multiprocessing.Queue | None = None
 _worker_threads = 1
 
 
-def _start_worker(scans: ScanStream, progress: multiprocessing.Queue, threads: int) -> None:
-    # The stream is shipped once per worker process, not once per task.
-    global _worker_scans, _worker_progress, _worker_threads
-    _worker_scans, _worker_progress, _worker_threads = scans, progress, threads
+def _start_worker(streams: list[ScanStream], progress: multiprocessing.Queue, threads: int) -> None:
+    # The streams are shipped once per worker process, not once per task.
+    global _worker_streams, _worker_progress, _worker_threads
+    _worker_streams, _worker_progress, _worker_threads = streams, progress, threads
+
+
+def _stream_of(record: bytes, streams: list[ScanStream]) -> ScanStream:
+    """The stream a map task reads: its team batch's (a single run has one)."""
+    return streams[decode_record(record, "map_task", [])[0].get("batch", 0)]
 
 
 def _run_task_in_worker(record: bytes) -> bytes:
-    return run_map_task(record, _worker_scans, _worker_progress.put, _worker_threads)
+    stream = _stream_of(record, _worker_streams)
+    return run_map_task(record, stream, _worker_progress.put, _worker_threads)
 
 
 class LocalBackend:
@@ -46,13 +54,26 @@ class LocalBackend:
             raise ValueError(f"workers must be >= 1, got {self.workers}")
 
     def run_pass(self, job: PassJob, progress: Callable[[int], None] | None = None) -> bytes:
+        return run_reduce(self._run_map_tasks(job.tasks, [job.scans], progress))
+
+    def run_team(self, job: TeamJob, progress: Callable[[int], None] | None = None) -> bytes:
+        islands = self._run_map_tasks(job.tasks, job.streams, progress)
+        return run_team_reduce(islands, job.streams, job.team, job.base_map)
+
+    def _run_map_tasks(
+        self,
+        tasks: list[bytes],
+        streams: list[ScanStream],
+        progress: Callable[[int], None] | None,
+    ) -> list[bytes]:
+        """The island records of ``tasks``, in task order."""
         report = progress or (lambda _count: None)
-        workers = min(self.workers, len(job.tasks))
+        workers = min(self.workers, len(tasks))
         threads = self.workers // workers
         if workers == 1:
-            return run_reduce(
-                [run_map_task(task, job.scans, report, threads) for task in job.tasks]
-            )
+            return [
+                run_map_task(task, _stream_of(task, streams), report, threads) for task in tasks
+            ]
         # fork: workers start in milliseconds with numba's compiled code already loaded, and it
         # works from any entry point (spawn re-runs an unguarded __main__, as console scripts are).
         context = multiprocessing.get_context("fork")
@@ -61,9 +82,9 @@ class LocalBackend:
             workers,
             mp_context=context,
             initializer=_start_worker,
-            initargs=(job.scans, updates, threads),
+            initargs=(streams, updates, threads),
         ) as pool:
-            pending = {pool.submit(_run_task_in_worker, task) for task in job.tasks}
+            pending = {pool.submit(_run_task_in_worker, task) for task in tasks}
             futures = list(pending)
             while pending:
                 _, pending = wait(
@@ -72,7 +93,7 @@ class LocalBackend:
                 _drain(updates, report)
             outputs = [future.result() for future in futures]
         _drain(updates, report)
-        return run_reduce(outputs)
+        return outputs
 
 
 def _drain(updates: multiprocessing.Queue, report: Callable[[int], None]) -> None:

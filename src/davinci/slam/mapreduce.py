@@ -55,11 +55,17 @@ def pass_windows(config: SlamConfig, scan_count: int) -> list[tuple[int, int]]:
     return list(itertools.pairwise(bounds))
 
 
-def island_rng(config: SlamConfig, pass_index: int, island_index: int) -> np.random.Generator:
-    return np.random.default_rng(np.random.SeedSequence([config.seed, pass_index, island_index]))
+def island_rng(
+    config: SlamConfig, pass_index: int, island_index: int, batch: int = 0
+) -> np.random.Generator:
+    """The island's random stream; a team's batches after the first each get their own."""
+    entropy = [config.seed, pass_index, island_index] + ([batch] if batch else [])
+    return np.random.default_rng(np.random.SeedSequence(entropy))
 
 
-def _task_meta(config: SlamConfig, pass_index: int, island: int, scan_count: int) -> dict[str, Any]:
+def _task_meta(
+    config: SlamConfig, pass_index: int, island: int, scan_count: int, batch: int = 0
+) -> dict[str, Any]:
     window = pass_windows(config, scan_count)[pass_index]
     return {
         "kind": "map_task",
@@ -68,15 +74,19 @@ def _task_meta(config: SlamConfig, pass_index: int, island: int, scan_count: int
         "island_index": island,
         "window": list(window),
         "scan_count": scan_count,
+        "batch": batch,
     }
 
 
-def plan_first_pass(config: SlamConfig, scan_count: int) -> list[bytes]:
-    """The map task records of pass 0: every island starts empty at the first odometry pose."""
+def plan_first_pass(config: SlamConfig, scan_count: int, batch: int = 0) -> list[bytes]:
+    """The map task records of pass 0: every island starts empty at the first odometry pose.
+
+    ``batch`` numbers the stream the tasks read, among a team's (0 for a single robot's run).
+    """
     if scan_count == 0:
         raise ValueError("cannot build a map from a stream without scans")
     return [
-        encode_record(_task_meta(config, 0, island, scan_count))
+        encode_record(_task_meta(config, 0, island, scan_count, batch))
         for island in range(config.island_count)
     ]
 
@@ -126,7 +136,7 @@ def run_map_task(
     history = island.trajectories
     island.trajectories = np.zeros((len(island), stop, 3))
     island.trajectories[:, : history.shape[1]] = history
-    rng = island_rng(config, pass_index, island_index)
+    rng = island_rng(config, pass_index, island_index, meta.get("batch", 0))
     island_filter = IslandFilter(
         island, config, scans.max_range, scans.laser_offset, rng, threads=threads
     )
@@ -210,11 +220,15 @@ def _reseed(
     return records
 
 
-def run_reduce(records: list[bytes]) -> bytes:
-    """Gather one pass's ``island`` records (any order); returns the ``reduction`` record.
+Summary = tuple[dict[str, Any], dict[str, np.ndarray], bytes]
+"""An island record's meta, its ``accumulated`` weights, and the record itself."""
 
-    Islands are ranked from their weights alone; only the best island's maps are unpacked (and,
-    if another pass follows, every island's, to re-seed from them).
+
+def rank_islands(records: list[bytes]) -> tuple[list[Summary], int, int]:
+    """One run's ``island`` records (any order) in island order, checked to be all of them, and
+    the (island, particle) with the highest accumulated weight.
+
+    Islands are ranked from their weights alone; no map is unpacked.
     """
     summaries = sorted(
         ((*decode_record(record, "island", ["accumulated"]), record) for record in records),
@@ -222,12 +236,45 @@ def run_reduce(records: list[bytes]) -> bytes:
     )
     if not summaries:
         raise ValueError("reduce got no island records")
-    first_meta = summaries[0][0]
-    config = SlamConfig.from_dict(first_meta["config"])
+    config = SlamConfig.from_dict(summaries[0][0]["config"])
     indices = [meta["island_index"] for meta, _, _ in summaries]
     if indices != list(range(config.island_count)):
         raise ValueError(f"reduce needs islands 0..{config.island_count - 1}, got {indices}")
     island_index, particle = _best_particle([(meta, arrays) for meta, arrays, _ in summaries])
+    return summaries, island_index, particle
+
+
+def island_stats(summaries: list[Summary]) -> list[dict[str, Any]]:
+    """What the report shows of each island: particles, resamplings, N_eff, filter time."""
+    return [
+        {
+            "island_index": meta["island_index"],
+            "particles": len(arrays["accumulated"]),
+            "resample_count": meta["resample_count"],
+            "neff_history": meta["neff_history"],
+            "filter_seconds": meta["filter_seconds"],
+        }
+        for meta, arrays, _ in summaries
+    ]
+
+
+def selected_path(records: list[bytes]) -> np.ndarray:
+    """(N, 3) path of the best particle of one run's final ``island`` records."""
+    summaries, island_index, particle = rank_islands(records)
+    meta, _, record = summaries[island_index]
+    _, arrays = decode_record(record, "island", ["trajectories"])
+    return arrays["trajectories"][meta["kept"].index(particle)]
+
+
+def run_reduce(records: list[bytes]) -> bytes:
+    """Gather one pass's ``island`` records (any order); returns the ``reduction`` record.
+
+    Only the best island's maps are unpacked (and, if another pass follows, every island's, to
+    re-seed from them).
+    """
+    summaries, island_index, particle = rank_islands(records)
+    first_meta = summaries[0][0]
+    config = SlamConfig.from_dict(first_meta["config"])
     best_meta, _, best_record = summaries[island_index]
     _, best_arrays = decode_record(best_record, "island")
     slot = best_meta["kept"].index(particle)
@@ -258,16 +305,7 @@ def run_reduce(records: list[bytes]) -> bytes:
             "particle": particle,
             "accumulated": float(best_arrays["accumulated"][particle]),
         },
-        "islands": [
-            {
-                "island_index": meta["island_index"],
-                "particles": len(arrays_["accumulated"]),
-                "resample_count": meta["resample_count"],
-                "neff_history": meta["neff_history"],
-                "filter_seconds": meta["filter_seconds"],
-            }
-            for meta, arrays_, _ in summaries
-        ],
+        "islands": island_stats(summaries),
     }
     return encode_record(meta, arrays)
 
