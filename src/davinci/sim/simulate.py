@@ -12,7 +12,7 @@ from davinci.io.stream import Scan, ScanStream, normalize_angle
 from davinci.sim.laser import BeamNoise, sample_beam_model
 from davinci.sim.odometry import OdometryErrors, sample_odometry
 from davinci.sim.raycast import cast_rays
-from davinci.sim.route import plan_route
+from davinci.sim.route import Route, plan_route
 from davinci.sim.world import World
 from davinci.sim.worlds import get_world
 
@@ -32,6 +32,13 @@ class SimulationParams:
     max_turn_rate: float = 0.5
     """rad/s at most on the rounded corners (the robot slows down to keep it)."""
     laps: int = 1
+    start_fraction: float = 0.0
+    """Where on the lap the robot starts, as a fraction of its length (team runs: robots that
+    start at different places of one building)."""
+    route_fraction: float = 1.0
+    """How much of the ``laps`` the robot drives before it stops (in (0, 1])."""
+    reverse: bool = False
+    """Drive the route the other way round."""
     scan_period: float = 0.4
     """Seconds between laser scans."""
     odometry_period: float = 0.05
@@ -61,6 +68,14 @@ class SimulationParams:
         if min(self.scan_period, self.odometry_period) < 1e-3:
             raise ValueError(
                 "simulation parameters scan_period and odometry_period must be >= 1 ms"
+            )
+        if not 0.0 <= self.start_fraction < 1.0:
+            raise ValueError(
+                f"simulation parameter start_fraction must lie in [0, 1), got {self.start_fraction}"
+            )
+        if not 0.0 < self.route_fraction <= 1.0:
+            raise ValueError(
+                f"simulation parameter route_fraction must lie in (0, 1], got {self.route_fraction}"
             )
         if self.laps < 1 or self.beams < 1:
             raise ValueError(f"simulation parameters laps and beams must be >= 1, got {self}")
@@ -129,10 +144,10 @@ def simulate(
 
     route = plan_route(world, config.speed, config.max_turn_rate, config.laps)
     # Integer microseconds keep the encoder and scan clocks exact, so scans fall on encoder ticks.
-    end_us = round(route.duration * 1e6)
+    end_us = round(config.route_fraction * route.duration * 1e6)
     scan_us = np.arange(0, end_us + 1, round(config.scan_period * 1e6))
     tick_us = np.union1d(np.arange(0, end_us + 1, round(config.odometry_period * 1e6)), scan_us)
-    true_ticks = route.poses_at(tick_us / 1e6)
+    true_ticks = _driven_poses(route, tick_us / 1e6, config)
     odometry = sample_odometry(true_ticks, config.scaled_odometry_errors(), odometry_rng)
     at_scan = np.searchsorted(tick_us, scan_us)
     truth_poses, odom_poses = true_ticks[at_scan], odometry[at_scan]
@@ -162,6 +177,18 @@ def simulate(
     )
     truth = np.column_stack([stamps, truth_poses])
     return Simulation(stream, truth, world, seed, config)
+
+
+def _driven_poses(route: Route, times: np.ndarray, config: SimulationParams) -> np.ndarray:
+    """Poses at ``times`` from the start: the route entered at ``start_fraction`` of a lap and
+    driven forwards or, ``reverse``, backwards (facing the other way). A lap ends where it began,
+    so the route wraps round seamlessly."""
+    start = config.start_fraction * route.duration / config.laps
+    along = (start - times if config.reverse else start + times) % route.duration
+    poses = route.poses_at(along)
+    if config.reverse:
+        poses[:, 2] = normalize_angle(poses[:, 2] + math.pi)
+    return poses
 
 
 def _check_clearance(world: World, poses: np.ndarray) -> None:
