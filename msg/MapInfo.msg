@@ -8,3 +8,5 @@ uint32 height
 geometry_msgs/Pose origin
 string job_id
 string[] robots
+string base_map            # lineage: the version this one refines (NAME@VERSION), empty if built anew
+string[] bag_ids           # lineage: the bags this version added

@@ -5,14 +5,18 @@ from __future__ import annotations
 import argparse
 import sys
 import time
+from collections.abc import Callable
 
 from tqdm import tqdm
 
 from davinci.backends import BACKENDS, get_backend
 from davinci.hadoop.errors import HadoopError
-from davinci.io import open_scan_stream
-from davinci.pipeline.outputs import write_outputs
+from davinci.io import ScanStream, open_scan_stream
+from davinci.io.bag import bag_robots
+from davinci.maps import read_map_server
+from davinci.pipeline.outputs import write_outputs, write_team_outputs
 from davinci.pipeline.single import run_mapping
+from davinci.pipeline.team import run_team_mapping
 from davinci.slam.config import MODES, SlamConfig
 
 
@@ -37,13 +41,26 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "map",
         help="build an occupancy-grid map from a log or bag (FastSLAM)",
         description="Grid-based FastSLAM as map tasks and a reduce: writes map.yaml + map.pgm "
-        "(map_server), map.png, trajectory.txt (every scan) and report.json into OUTDIR.",
+        "(map_server), map.png, trajectory.txt (every scan) and report.json into OUTDIR. Several "
+        "inputs (or a bag of several robots) are a team: each robot is mapped on its own, then "
+        "all are registered into one map and refined together (no start poses needed); "
+        "trajectory.txt then gives every robot's poses in that map's frame.",
     )
     parser.add_argument(
-        "input", help="CARMEN log (.clf/.log[.gz]) or ROS bag (.bag); hdfs:// with --backend hadoop"
+        "inputs",
+        nargs="+",
+        metavar="input",
+        help="CARMEN log (.clf/.log[.gz]) or ROS bag (.bag), one robot each unless a bag holds "
+        "several; hdfs:// with --backend hadoop",
     )
     parser.add_argument("-o", "--output", required=True, metavar="OUTDIR")
     parser.add_argument("--robot", help="robot whose scans to read (bags with several robots)")
+    parser.add_argument(
+        "--base-map",
+        metavar="MAP_YAML",
+        help="a map (map_server YAML) that the inputs refine: they are placed in it without a "
+        "hint, and cells they do not see keep their values",
+    )
     parser.add_argument("--particles", type=int, default=defaults.particles)
     parser.add_argument("--tasks", type=int, default=defaults.tasks, help="map tasks per pass")
     parser.add_argument("--passes", type=int, default=defaults.passes)
@@ -94,18 +111,47 @@ def run(args: argparse.Namespace) -> int:
         backend = get_backend(args.backend, **options)
         began = time.perf_counter()
         # A backend may read inputs from elsewhere too (hadoop: hdfs:// URLs).
-        stream = getattr(backend, "open_input", open_scan_stream)(args.input, robot=args.robot)
+        streams = open_batches(args.inputs, args.robot, getattr(backend, "open_input", None))
+        base_map = read_map_server(args.base_map) if args.base_map else None
         load_seconds = time.perf_counter() - began
-        total = len(stream) * config.island_count
+        total = sum(len(stream) for stream in streams) * config.island_count
         with tqdm(total=total, unit="scan", desc="FastSLAM", smoothing=0.05) as bar:
-            result = run_mapping(stream, config, backend, progress=bar.update)
+            if len(streams) == 1 and base_map is None:
+                result = run_mapping(streams[0], config, backend, progress=bar.update)
+            else:
+                result = run_team_mapping(
+                    streams, config, backend, base_map=base_map, progress=bar.update
+                )
         result.report["wall_seconds"]["load"] = load_seconds
-        paths = write_outputs(args.output, result)
+        writer = write_outputs if len(streams) == 1 and base_map is None else write_team_outputs
+        paths = writer(args.output, result)
         if hasattr(backend, "publish"):  # hadoop: the outputs also go to HDFS
             paths["hdfs"] = backend.publish(args.output)
     except HadoopError as error:
         print(f"davinci map: {error}", file=sys.stderr)
         return 1
+    except ValueError as error:  # bad inputs, or a team that cannot be put into one map
+        print(f"davinci map: {error}", file=sys.stderr)
+        return 2
     for name, path in paths.items():
         print(f"{name}: {path}")
     return 0
+
+
+def open_batches(
+    inputs: list[str], robot: str | None, opener: Callable[..., ScanStream] | None = None
+) -> list[ScanStream]:
+    """One scan stream per robot: per input file, or per robot namespace of a bag that holds
+    several (unless ``robot`` picks one). A CARMEN log names no robot: among several inputs, the
+    k-th batch read from one is called ``robot<k>``."""
+    opener = opener or open_scan_stream
+    streams = []
+    for path in inputs:
+        local_bag = path.endswith(".bag") and "://" not in path
+        robots = [robot] if robot or not local_bag else bag_robots(path) or [None]
+        streams += [opener(path, robot=name) for name in robots]
+    if len(streams) > 1:
+        for number, stream in enumerate(streams, start=1):
+            if not str(stream.source).endswith(".bag"):
+                stream.robot = f"robot{number}"
+    return streams

@@ -63,10 +63,10 @@ class ServerConfig:
 
 
 MapBuilder = Callable[
-    [ScanStream, dict[str, Any], Backend, Path, Callable[[float, str], None]], None
+    [list[ScanStream], dict[str, Any], Backend, Path, Callable[[float, str], None], Any], None
 ]
-"""Builds the map files of ``davinci map`` into a directory: (stream, settings, backend, outdir,
-progress)."""
+"""Builds the map files of ``davinci map`` into a directory: (one stream per robot, settings,
+backend, outdir, progress, the OccupancyMap they refine or None)."""
 
 
 class DavinciServer:
@@ -112,9 +112,16 @@ class DavinciServer:
         passes: int = 0,
         tasks: int = 0,
         seed: int | None = None,
+        base_map: str = "",
     ) -> Job:
-        """Queue a map-building job; zero/empty fields take the server's defaults."""
-        map_name = map_name or self.config.default_map
+        """Queue a map-building job; zero/empty fields take the server's defaults.
+
+        Bags of several robots make a team build (one map in one frame); ``base_map`` (``NAME``
+        for its latest version or ``NAME@VERSION``) is a served version the bags refine, and the
+        map it is a new version of unless ``map_name`` says otherwise.
+        """
+        base = self.parse_base_map(base_map) if base_map else None
+        map_name = map_name or (base.name if base is not None else self.config.default_map)
         self._check_name("map", map_name)
         robots = list(robots) or ([] if bag_ids else list(self.config.robots))
         for robot in robots:
@@ -137,17 +144,24 @@ class DavinciServer:
             "start": start,
             "end": end,
             "settings": settings,
+            "base_map": None if base is None else {"name": base.name, "version": base.version},
         }
         records = self._select_bags(request)
         request["bag_ids"] = [record.bag_id for record in records]
         request["robots"] = sorted({record.robot for record in records})
-        if len(request["robots"]) > 1:
+        if len(request["robots"]) > 1 and settings["mode"] == "faithful":
             raise RequestError(
-                f"the selected bags come from several robots ({', '.join(request['robots'])}): "
-                "a map job fuses one robot's bags; name one robot or its bags"
+                "a team build (bags of several robots) runs in rbpf mode, not faithful"
             )
         self._last_build[map_name] = time.time()
         return self.jobs.submit(map_name, request)
+
+    def parse_base_map(self, base_map: str) -> MapVersion:
+        """The served version ``NAME`` (latest) or ``NAME@VERSION`` names."""
+        name, _, number = base_map.partition("@")
+        if number and not number.isdigit():
+            raise RequestError(f"base_map must be NAME or NAME@VERSION, got {base_map!r}")
+        return self.map_version(name, int(number or 0))
 
     def job_status(self, job_id: str) -> Job:
         job = self.jobs.get(job_id)
@@ -244,17 +258,33 @@ class DavinciServer:
 
     def _run_job(self, job: Job, progress: Callable[[float, str], None]) -> int:
         records = self._select_bags(job.request)
+        base_request = job.request.get("base_map")
+        base = None
+        if base_request is not None:
+            base = self.map_version(base_request["name"], base_request["version"])
         progress(0.0, f"reading {len(records)} bag(s)")
         with tempfile.TemporaryDirectory(prefix=f"davinci-job-{job.job_id}-") as tmp:
-            streams = []
+            by_robot: dict[str, list[ScanStream]] = {}
             for record in records:
                 local = self.store.fetch(record.bag_id, Path(tmp) / f"{record.bag_id}.bag")
-                streams.append(open_scan_stream(local, robot=record.robot))
-            stream = concatenate_streams(streams)
+                by_robot.setdefault(record.robot, []).append(
+                    open_scan_stream(local, robot=record.robot)
+                )
+            streams = [concatenate_streams(by_robot[robot]) for robot in sorted(by_robot)]
             outdir = Path(tmp) / "map"
             backend = get_backend(self.config.backend, **self.config.backend_options)
-            self._build_map_files(stream, job.request["settings"], backend, outdir, progress)
-            version = self.maps.publish(job.map_name, outdir, job.job_id, job.request["robots"])
+            base_map = self.maps.load(base) if base is not None else None
+            self._build_map_files(
+                streams, job.request["settings"], backend, outdir, progress, base_map
+            )
+            version = self.maps.publish(
+                job.map_name,
+                outdir,
+                job.job_id,
+                sorted(by_robot),
+                base=base,
+                bag_ids=[record.bag_id for record in records],
+            )
         self._on_map(version)
         return version.version
 

@@ -31,12 +31,22 @@ class MapVersion:
     width: int
     height: int
     origin: tuple[float, float, float]
+    base: str = ""
+    """Lineage: ``NAME@VERSION`` of the version this one refines ("" if built anew)."""
+    bag_ids: tuple[str, ...] = ()
+    """Lineage: the bags this version added."""
+
+    @property
+    def label(self) -> str:
+        """``NAME@VERSION``, as a base_map request names it."""
+        return f"{self.name}@{self.version}"
 
     @classmethod
     def from_json(cls, text: str) -> MapVersion:
         record = json.loads(text)
-        record["robots"] = tuple(record["robots"])
-        record["origin"] = tuple(record["origin"])
+        for name in ("robots", "origin", "bag_ids"):
+            if name in record:
+                record[name] = tuple(record[name])
         return cls(**record)
 
 
@@ -63,8 +73,18 @@ class MapRegistry:
         if mirror is not None:
             self._pull_missing(mirror)
 
-    def publish(self, name: str, source: Path, job_id: str, robots: list[str]) -> MapVersion:
-        """Store the map files in ``source`` as the next version of ``name`` and return it."""
+    def publish(
+        self,
+        name: str,
+        source: Path,
+        job_id: str,
+        robots: list[str],
+        *,
+        base: MapVersion | None = None,
+        bag_ids: list[str] = (),
+    ) -> MapVersion:
+        """Store the map files in ``source`` as the next version of ``name`` and return it,
+        with its lineage: the ``base`` version it refines and the bags it added."""
         validate_name("map", name)
         occ_map = read_map_server(Path(source) / "map.yaml")
         with self._lock:
@@ -79,6 +99,8 @@ class MapRegistry:
                 occ_map.width,
                 occ_map.height,
                 occ_map.origin,
+                base.label if base is not None else "",
+                tuple(bag_ids),
             )
             target = self.root / name / str(number)
             partial = target.with_name(f".{number}.partial")

@@ -66,6 +66,8 @@ def map_info_message(version: MapVersion) -> MapInfo:
         origin=pose_from_xy_yaw(*version.origin),
         job_id=version.job_id,
         robots=list(version.robots),
+        base_map=version.base,
+        bag_ids=list(version.bag_ids),
     )
 
 
@@ -144,6 +146,7 @@ class ServerNode:
             passes=request.passes,
             tasks=request.tasks,
             seed=request.seed if request.seed else None,
+            base_map=request.base_map,
         )
         rospy.loginfo(f"job {job.job_id}: build map {job.map_name} from {job.request['bag_ids']}")
         return BuildMapResponse(success=True, message=f"queued job {job.job_id}", job_id=job.job_id)
