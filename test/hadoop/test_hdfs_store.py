@@ -10,8 +10,8 @@ from pathlib import Path
 import pytest
 
 from davinci.hadoop.cluster import HADOOP_HOME, ClusterConfig
-from davinci.hadoop.errors import HdfsUnavailableError
 from davinci.store import BagStore, open_store
+from davinci.store.hdfs import HdfsUnavailableError
 
 # The contract lives beside the local-directory tests; it is one suite for both areas.
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "store"))

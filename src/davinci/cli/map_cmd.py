@@ -14,6 +14,7 @@ from davinci.io import open_scan_stream
 from davinci.slam.config import MODES, SlamConfig
 from davinci.slam.mapping import run_mapping
 from davinci.slam.outputs import write_outputs
+from davinci.store.hdfs import HdfsUnavailableError
 
 
 def parse_size(text: str) -> tuple[int, int] | None:
@@ -103,7 +104,7 @@ def run(args: argparse.Namespace) -> int:
         paths = write_outputs(args.output, result)
         if hasattr(backend, "publish"):  # hadoop: the outputs also go to HDFS
             paths["hdfs"] = backend.publish(args.output)
-    except HadoopError as error:
+    except (HadoopError, HdfsUnavailableError) as error:
         print(f"davinci map: {error}", file=sys.stderr)
         return 1
     for name, path in paths.items():

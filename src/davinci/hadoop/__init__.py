@@ -6,6 +6,7 @@ submits FastSLAM as MapReduce jobs through pydoop. See docs/hadoop.md.
 """
 
 from davinci.hadoop.cluster import ClusterConfig, default_state_dir
-from davinci.hadoop.errors import HadoopError, HdfsUnavailableError
+from davinci.hadoop.errors import HadoopError
+from davinci.store.hdfs import HdfsUnavailableError
 
 __all__ = ["ClusterConfig", "HadoopError", "HdfsUnavailableError", "default_state_dir"]

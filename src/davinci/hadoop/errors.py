@@ -5,7 +5,3 @@ from __future__ import annotations
 
 class HadoopError(RuntimeError):
     """A cluster or job operation failed; the message says which and points at the logs."""
-
-
-class HdfsUnavailableError(HadoopError):
-    """The NameNode does not answer: the cluster is stopped, unreachable or misconfigured."""

@@ -12,10 +12,17 @@ from pathlib import Path
 from typing import Any, BinaryIO
 from urllib.parse import urlparse
 
-from davinci.hadoop.errors import HdfsUnavailableError
 from davinci.store.names import validate_key
 
 CHUNK = 4 << 20
+
+
+class HdfsUnavailableError(ConnectionError):
+    """The NameNode does not answer: the cluster is stopped, unreachable or misconfigured.
+
+    Defined with the HDFS area, not in davinci.hadoop, so that the store needs nothing of the
+    Hadoop integration (which builds on the store to stage its jobs' files).
+    """
 
 
 def _connect(host: str, port: int) -> Any:
