@@ -10,7 +10,6 @@ Layout of a robot's bag, as the data collectors record it:
 
 from __future__ import annotations
 
-import math
 import os
 from dataclasses import dataclass
 from pathlib import Path
@@ -21,6 +20,7 @@ from rosbags.rosbag1 import Writer
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
 from davinci.io.errors import DataError
+from davinci.io.ros_fields import quaternion_to_yaw, seconds_to_stamp, yaw_to_quaternion
 from davinci.io.stream import Scan, ScanStream, interpolate_poses
 
 TYPESTORE = get_typestore(Stores.ROS1_NOETIC)
@@ -40,8 +40,8 @@ def ros_type_name(msgtype: str) -> str:
 
 
 def _time(stamp: float):
-    nanoseconds = round(stamp * 1e9)
-    return _T["builtin_interfaces/msg/Time"](sec=nanoseconds // 10**9, nanosec=nanoseconds % 10**9)
+    seconds, nanoseconds = seconds_to_stamp(stamp)
+    return _T["builtin_interfaces/msg/Time"](sec=seconds, nanosec=nanoseconds)
 
 
 def _header(stamp: float, frame: str, seq: int = 0):
@@ -49,13 +49,12 @@ def _header(stamp: float, frame: str, seq: int = 0):
 
 
 def _quaternion(yaw: float):
-    return _T["geometry_msgs/msg/Quaternion"](
-        x=0.0, y=0.0, z=math.sin(yaw / 2), w=math.cos(yaw / 2)
-    )
+    x, y, z, w = yaw_to_quaternion(yaw)
+    return _T["geometry_msgs/msg/Quaternion"](x=x, y=y, z=z, w=w)
 
 
 def _yaw(q) -> float:
-    return math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z))
+    return quaternion_to_yaw(q.x, q.y, q.z, q.w)
 
 
 def _transform(stamp: float, parent: str, child: str, pose: np.ndarray):

@@ -18,7 +18,7 @@ import numpy as np
 from numba import njit
 
 from davinci.slam.grid import LOG_ODDS, LOG_ODDS_SCALE
-from davinci.slam.raycast import cell_of, trace_cells
+from davinci.slam.raycast import cell_of, is_return, trace_cells
 from davinci.slam.tiles import cell_value
 
 
@@ -43,8 +43,8 @@ def map_correlation(
     sum_map = sum_local = sum_map2 = sum_local2 = sum_product = 0.0
     for beam in range(ranges.shape[0]):
         reading = ranges[beam]
-        is_return = reading < max_range and reading <= range_cap
-        length = reading if is_return else range_cap
+        returned = is_return(reading, max_range, range_cap)
+        length = reading if returned else range_cap
         heading = laser_pose[2] + angles[beam]
         end_column, end_row = cell_of(
             laser_pose[0] + length * math.cos(heading),
@@ -57,7 +57,7 @@ def map_correlation(
             start_column, start_row, end_column, end_row, width, height, cells
         )
         for index in range(traced):
-            local = 1.0 if (reached and is_return and index == traced - 1) else 0.0
+            local = 1.0 if (reached and returned and index == traced - 1) else 0.0
             stored = cell_value(table, tiles, cells[index, 1], cells[index, 0], LOG_ODDS)
             value = stored / LOG_ODDS_SCALE
             occupancy = 1.0 - 1.0 / (1.0 + math.exp(value))

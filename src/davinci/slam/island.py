@@ -22,7 +22,7 @@ from davinci.slam.grid import TILE, GridGeometry, to_fixed_log_odds
 from davinci.slam.likelihood_field import usable_beams
 from davinci.slam.motion import sample_motion_model_odometry, wrap_angle
 from davinci.slam.occupancy import integrate_scans
-from davinci.slam.raycast import beam_endpoints, laser_poses_of, ray_buffer
+from davinci.slam.raycast import beam_endpoints, is_return, laser_poses_of, ray_buffer
 from davinci.slam.resampling import (
     copy_plan,
     effective_sample_size,
@@ -236,7 +236,7 @@ class IslandFilter:
         (K, n, 2), which beams end in a hit (n,)): a return within the cap is traced to it, any
         other beam to the cap."""
         laser_poses = laser_poses_of(self.island.poses, self.laser_offset)
-        returns = (scan.ranges < self.max_range) & (scan.ranges <= self.config.range_cap)
+        returns = is_return(scan.ranges, self.max_range, self.config.range_cap)
         lengths = np.where(returns, scan.ranges, self.config.range_cap)
         ends = beam_endpoints(laser_poses, lengths, scan.angles).reshape(len(laser_poses), -1, 2)
         return laser_poses, ends, returns

@@ -20,6 +20,7 @@ import numpy as np
 from numba import njit
 
 from davinci.slam.grid import HIT_COUNT, HIT_OFFSET_SCALE, HIT_X, HIT_Y, LOG_ODDS
+from davinci.slam.raycast import is_return
 from davinci.slam.tiles import TILE_MASK, TILE_SHIFT, cell_value
 
 FREE_STEP_CELLS = math.sqrt(2.0)
@@ -33,7 +34,7 @@ def usable_beams(
 
     Returns ``(hits, directions)``, both (n, 2): the endpoint and the beam's unit direction.
     """
-    keep = (ranges < max_range) & (ranges <= range_cap)
+    keep = is_return(ranges, max_range, range_cap)
     keep[np.arange(len(ranges)) % (skip + 1) != 0] = False
     directions = np.stack([np.cos(angles[keep]), np.sin(angles[keep])], axis=1)
     return directions * ranges[keep, None], directions

@@ -15,7 +15,7 @@ import numpy as np
 from numba import njit
 
 from davinci.slam.grid import HIT_COUNT, HIT_OFFSET_SCALE, HIT_X, LOG_ODDS
-from davinci.slam.raycast import cell_of, trace_cells
+from davinci.slam.raycast import cell_of, is_return, trace_cells
 from davinci.slam.tiles import TILE_MASK, TILE_SHIFT, own_tile
 
 HIT_MEAN_WINDOW = 16
@@ -66,8 +66,8 @@ def integrate_scan(
     start_column, start_row = cell_of(laser_pose[0], laser_pose[1], origin_x, origin_y, resolution)
     for beam in range(ranges.shape[0]):
         reading = ranges[beam]
-        is_return = reading < max_range and reading <= range_cap
-        length = reading if is_return else range_cap
+        returned = is_return(reading, max_range, range_cap)
+        length = reading if returned else range_cap
         heading = laser_pose[2] + angles[beam]
         end_x = laser_pose[0] + length * math.cos(heading)
         end_y = laser_pose[1] + length * math.sin(heading)
@@ -75,7 +75,7 @@ def integrate_scan(
         count, reached = trace_cells(
             start_column, start_row, end_column, end_row, width, height, cells
         )
-        free_count = count - 1 if reached and is_return else count
+        free_count = count - 1 if reached and returned else count
         for index in range(count):
             row, column = cells[index, 1], cells[index, 0]
             tile = table[row >> TILE_SHIFT, column >> TILE_SHIFT]

@@ -13,6 +13,18 @@ from numba import njit
 
 
 @njit(cache=True)
+def is_return(reading, max_range: float, range_cap: float):
+    """Whether a beam reading (a float, or an array of them) marks an obstacle where it ends.
+
+    A reading at or beyond the sensor's ``max_range`` is "no return", and one beyond the mapping
+    cap ``range_cap`` is too far to trust where it ends: either still clears space up to the cap
+    (Probabilistic Robotics Table 9.2's inverse model, as in GMapping), but marks no obstacle and
+    is no evidence in the measurement models.
+    """
+    return (reading < max_range) & (reading <= range_cap)
+
+
+@njit(cache=True)
 def cell_of(x: float, y: float, origin_x: float, origin_y: float, resolution: float):
     """(column, row) of the cell holding world point (x, y)."""
     return (
