@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import hashlib
 import io
+import json
 import zipfile
 from pathlib import Path
 
@@ -21,6 +22,7 @@ from davinci.maps import read_map_server
 from davinci.srv import ListMapsRequest, ListMapsResponse
 from davinci.store import open_store
 
+from .conftest import start_gateway, wait_for_health
 from .http_client import Answer, api, request
 
 
@@ -161,6 +163,24 @@ def test_build_through_the_rest_api(gateway, built_map):
     assert api(gateway, "POST", "/maps/lab/build", json_body={"colour": 1}).status == 400
     assert api(gateway, "POST", "/maps/lab/build", body=b"{not json").status == 400
     assert api(gateway, "GET", "/jobs/0123456789ab").status == 404
+
+
+def test_a_new_gateway_lists_every_job_the_server_has(built_map, server_state, tokens):
+    """The job list (the web page's Jobs card) comes from the server's /davinci/list_jobs, so a
+    gateway started after the jobs ran lists them all, as the server's jobs.json holds them."""
+    late = start_gateway(server_state, tokens, server_state / "late-gateway.log")
+    try:
+        wait_for_health(late.url, late.node)
+        listed = api(late, "GET", "/jobs").json()["jobs"]
+    finally:
+        late.node.stop()
+    on_disk = json.loads((server_state / "jobs.json").read_text())
+    assert {job["job_id"] for job in listed} >= {job["job_id"] for job in on_disk}
+    built = built_map["job"]
+    done = next(job for job in listed if job["job_id"] == built["job_id"])
+    assert (done["state_name"], done["map_version"]) == ("succeeded", built["map_version"])
+    created = [job["created"]["secs"] + job["created"]["nsecs"] / 1e9 for job in listed]
+    assert created == sorted(created)
 
 
 # ---- generic ROS services and topics ------------------------------------------------------------

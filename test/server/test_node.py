@@ -24,7 +24,15 @@ from std_srvs.srv import Trigger
 from davinci.msg import JobStatus, MapInfo
 from davinci.ros.launch import ServerLaunch
 from davinci.ros.playback import collector_subscribers, play_when_recorded
-from davinci.srv import BuildMap, GetJobStatus, GetMapSection, ListBags, ListMaps
+from davinci.srv import (
+    BuildMap,
+    GetJobStatus,
+    GetMapSection,
+    GetMapTrajectory,
+    ListBags,
+    ListJobs,
+    ListMaps,
+)
 
 SERVICE_TIMEOUT = 60
 
@@ -167,6 +175,13 @@ def test_robot_data_in_map_out_and_restarts(ros_test_node, intel_slices, tmp_pat
         server = launch(state, log)
         assert Latest("/davinci/map", OccupancyGrid).wait().data == grid.data
         assert call("/davinci/static_map", GetMap).map.data == grid.data
+        # The restarted server lists the job of its earlier run (jobs.json) and serves the path
+        # the map was built along.
+        listed = call("/davinci/list_jobs", ListJobs).jobs
+        assert [(job.job_id, job.state) for job in listed] == [(reply.job_id, JobStatus.SUCCEEDED)]
+        path = call("/davinci/get_map_trajectory", GetMapTrajectory, map_name="office").path
+        stamps = [pose.header.stamp.to_sec() for pose in path.poses]
+        assert path.header.frame_id == "map" and len(stamps) > 10 and stamps == sorted(stamps)
         deadline = time.monotonic() + 60
         while scans_in_store() < 80:
             assert time.monotonic() < deadline, f"only {scans_in_store()} of 80 scans stored"

@@ -14,6 +14,8 @@ DEFAULT_SERVICES: dict[str, str] = {
     "/davinci/get_map_section": READ,
     "/davinci/list_maps": READ,
     "/davinci/list_bags": READ,
+    "/davinci/list_jobs": READ,
+    "/davinci/get_map_trajectory": READ,
     "/davinci/static_map": READ,
 }
 # Latched topics readable through GET /api/v1/topics/{topic}.
@@ -23,7 +25,7 @@ DEFAULT_TOPICS: tuple[str, ...] = ("/davinci/map", "/davinci/map_metadata", "/da
 @dataclass
 class GatewayConfig:
     state_dir: Path
-    """The server's state directory: uploads are spooled below it, map versions read from it."""
+    """The server's state directory: uploads are spooled below it (``gateway-uploads/``)."""
     port: int = 8080
     bind: str = "127.0.0.1"
     tokens_file: Path | None = None

@@ -6,14 +6,11 @@ from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import numpy as np
-
 from davinci.gateway.config import GatewayConfig
 from davinci.gateway.map_formats import BodyCache
 from davinci.gateway.rate_limit import RateLimiter
 from davinci.gateway.ros_bridge import RosBridge
 from davinci.gateway.tokens import TokenRegistry
-from davinci.io.trajectory import read_trajectory
 from davinci.store import BagStore
 
 
@@ -35,10 +32,3 @@ class GatewayContext:
     @property
     def spool_dir(self) -> Path:
         return Path(self.config.state_dir) / "gateway-uploads"
-
-    def trajectory(self, map_name: str, version: int) -> np.ndarray | None:
-        """The robot path a map version was built along, from the server's map registry on
-        this host (``<state_dir>/maps/<name>/<version>/``, see davinci.server.maps); None when
-        that version has no trajectory file here."""
-        path = Path(self.config.state_dir) / "maps" / map_name / str(version) / "trajectory.txt"
-        return read_trajectory(path) if path.is_file() else None

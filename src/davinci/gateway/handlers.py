@@ -31,6 +31,7 @@ from davinci.gateway.ros_bridge import RosUnavailable, ServerRefused
 from davinci.gateway.tokens import READ, WRITE, Principal
 from davinci.gateway.uploads import InvalidBag, SpooledUpload, UploadTooLarge, commit_bag
 from davinci.names import validate_name
+from davinci.ros.convert import path_trajectory
 
 ROS_BINARY = "application/x-ros-binary"
 UINT32_RANGE = (0, 2**32 - 1)
@@ -347,7 +348,10 @@ class MapHandler(ApiHandler):
                 width=region[2],
                 height=region[3],
             ).map
-            trajectory = self.context.trajectory(name, version) if form == "png" else None
+            trajectory = None
+            if form == "png":
+                path = bridge.call_server("get_map_trajectory", map_name=name, version=version).path
+                trajectory = path_trajectory(path) if path.poses else None
             return encode_map(grid, form, trajectory)
 
         body = await self.blocking(
@@ -432,16 +436,14 @@ class MapBuildHandler(MessageBodyHandler):
 
 
 class JobsHandler(ApiHandler):
-    def get(self) -> None:
-        jobs = self.context.bridge.jobs_seen()
-        self.write_json({"jobs": [message_to_json(status) for status in jobs]})
+    async def get(self) -> None:
+        response = await self.blocking(self.context.bridge.call_server, "list_jobs")
+        self.write_json({"jobs": [message_to_json(status) for status in response.jobs]})
 
 
 class JobHandler(ApiHandler):
     async def get(self, job_id: str) -> None:
-        bridge = self.context.bridge
-        response = await self.blocking(bridge.call_server, "job_status", job_id=job_id)
-        bridge.remember_job(response.status)
+        response = await self.blocking(self.context.bridge.call_server, "job_status", job_id=job_id)
         self.write_json(message_to_json(response.status))
 
 

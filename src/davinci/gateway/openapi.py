@@ -288,7 +288,7 @@ def openapi_document(services: dict[str, str], topics: tuple[str, ...]) -> dict[
         },
         f"{API_PREFIX}/jobs": {
             "get": {
-                "summary": "Jobs seen since the gateway started",
+                "summary": "Every job the server has (its jobs.json), oldest first",
                 "responses": _responses(
                     {"200": {"description": "jobs", **_json({"type": "object"})}}
                 ),

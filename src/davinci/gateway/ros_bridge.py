@@ -15,8 +15,6 @@ import rospy
 import rosservice
 import rostopic
 
-from davinci.msg import JobStatus
-
 SERVER_NAMESPACE = "/davinci"
 # The server's messages for requests naming something that does not exist (davinci.server.core).
 NOT_FOUND_MESSAGES = ("unknown job id", "no map named", "has no version", "unknown bag id")
@@ -58,10 +56,6 @@ class RosBridge:
         self._lock = threading.Lock()
         self._service_classes: dict[str, type] = {}
         self._topics: dict[str, LatchedTopic] = {}
-        self._jobs: dict[str, JobStatus] = {}
-        self._jobs_subscriber = rospy.Subscriber(
-            f"{SERVER_NAMESPACE}/jobs", JobStatus, self._job_changed
-        )
 
     # ---- services ------------------------------------------------------------------------------
 
@@ -110,18 +104,3 @@ class RosBridge:
             with self._lock:
                 cached = self._topics.setdefault(topic, LatchedTopic(topic, message_class))
         return cached.latest(wait_s)
-
-    # ---- jobs ----------------------------------------------------------------------------------
-
-    def _job_changed(self, status: JobStatus) -> None:
-        with self._lock:
-            self._jobs[status.job_id] = status
-
-    def remember_job(self, status: JobStatus) -> None:
-        """Record a job's status learnt from a service answer (it may predate the subscription)."""
-        self._job_changed(status)
-
-    def jobs_seen(self) -> list[JobStatus]:
-        """Jobs seen on /davinci/jobs (or looked up) since the gateway started, oldest first."""
-        with self._lock:
-            return sorted(self._jobs.values(), key=lambda status: status.created.to_sec())

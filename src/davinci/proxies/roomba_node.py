@@ -28,7 +28,6 @@ from tf2_msgs.msg import TFMessage
 
 from davinci.msg import RoombaSensors
 from davinci.proxies import oi_sensors as oi
-from davinci.proxies import ros_messages
 from davinci.proxies.diff_drive_odometry import DiffDriveOdometry
 from davinci.proxies.oi_commands import encode_mode, encode_start, encode_stream
 from davinci.proxies.oi_drive import (
@@ -37,6 +36,7 @@ from davinci.proxies.oi_drive import (
     drive_direct_command,
     stop_command,
 )
+from davinci.ros import convert
 
 STATUS_PACKETS = [
     oi.BUMPS_WHEEL_DROPS,
@@ -56,6 +56,9 @@ ODOMETRY_PACKETS = {
     "distance_angle": [oi.DISTANCE, oi.ANGLE],
 }
 READ_TIMEOUT_S = 0.05
+
+# Left, front left, front right, right: the order RoombaSensors' cliff fields are filled in.
+CLIFF_PACKETS = (oi.CLIFF_LEFT, oi.CLIFF_FRONT_LEFT, oi.CLIFF_FRONT_RIGHT, oi.CLIFF_RIGHT)
 
 
 @dataclass(frozen=True)
@@ -106,17 +109,15 @@ class RoombaProxy:
         self._connected_at = 0.0
         self._last_status_time = 0.0
         self._oi_mode: int | None = None
-        self._odom_pub = rospy.Publisher(ros_messages.topic(robot, "odom"), Odometry, queue_size=50)
+        self._odom_pub = rospy.Publisher(convert.topic(robot, "odom"), Odometry, queue_size=50)
         self._tf_pub = rospy.Publisher("/tf", TFMessage, queue_size=50)
         self._sensors_pub = rospy.Publisher(
-            ros_messages.topic(robot, "sensors"), RoombaSensors, queue_size=10
+            convert.topic(robot, "sensors"), RoombaSensors, queue_size=10
         )
         self._battery_pub = rospy.Publisher(
-            ros_messages.topic(robot, "battery"), BatteryState, queue_size=10
+            convert.topic(robot, "battery"), BatteryState, queue_size=10
         )
-        rospy.Subscriber(
-            ros_messages.topic(robot, "cmd_vel"), Twist, self._on_cmd_vel, queue_size=1
-        )
+        rospy.Subscriber(convert.topic(robot, "cmd_vel"), Twist, self._on_cmd_vel, queue_size=1)
         rospy.Timer(rospy.Duration(0.05), self._watchdog)
 
     # --- link -----------------------------------------------------------------------------
@@ -230,21 +231,38 @@ class RoombaProxy:
             self._odometry.add_distance_angle(values[oi.DISTANCE], values[oi.ANGLE], dt)
         stamp = rospy.Time.now()
         odom = self._odometry
-        message = ros_messages.odometry_message(
+        message = convert.odometry_message(
             self.settings.robot,
             stamp,
             (odom.x, odom.y, odom.theta),
             (odom.linear_velocity, odom.angular_velocity),
         )
         self._odom_pub.publish(message)
-        self._tf_pub.publish(ros_messages.odometry_transform(message))
+        self._tf_pub.publish(convert.odometry_transform(message))
         if now - self._last_status_time >= 1.0 / self.settings.status_rate:
             self._last_status_time = now
             robot = self.settings.robot
             self._sensors_pub.publish(
-                ros_messages.roomba_sensors_message(robot, stamp, values, self._parser.bad_frames)
+                convert.roomba_sensors_message(
+                    robot,
+                    stamp,
+                    values.get(oi.BUMPS_WHEEL_DROPS, 0),
+                    [values.get(packet, 0) for packet in CLIFF_PACKETS],
+                    values.get(oi.OI_MODE, 0),
+                    self._parser.bad_frames,
+                )
             )
-            self._battery_pub.publish(ros_messages.roomba_battery_message(robot, stamp, values))
+            self._battery_pub.publish(
+                convert.roomba_battery_message(
+                    robot,
+                    stamp,
+                    values[oi.CHARGING_STATE],
+                    values[oi.VOLTAGE],
+                    values[oi.CURRENT],
+                    values[oi.BATTERY_CHARGE],
+                    values[oi.BATTERY_CAPACITY],
+                )
+            )
 
     # --- commands -------------------------------------------------------------------------
     def _on_cmd_vel(self, twist: Twist) -> None:

@@ -30,7 +30,6 @@ from sensor_msgs.msg import BatteryState, CompressedImage
 from tf2_msgs.msg import TFMessage
 
 from davinci.msg import RovioNorthStar
-from davinci.proxies import ros_messages
 from davinci.proxies.omni_odometry import (
     DEFAULT_TICKS_PER_METRE,
     DEFAULT_WHEEL_RADIUS_M,
@@ -43,6 +42,7 @@ from davinci.proxies.rovio_protocol import (
     RovioProtocolError,
     twist_to_manual_drive,
 )
+from davinci.ros import convert
 
 STOP = ManualDrive(DriveCode.STOP, 10)
 
@@ -119,22 +119,18 @@ class RovioProxy:
         self._command_lock = threading.Lock()
         self._last_ticks_time: float | None = None
         self._frame_number = 0
-        self._odom_pub = rospy.Publisher(
-            ros_messages.topic(s.robot, "odom"), Odometry, queue_size=20
-        )
+        self._odom_pub = rospy.Publisher(convert.topic(s.robot, "odom"), Odometry, queue_size=20)
         self._tf_pub = rospy.Publisher("/tf", TFMessage, queue_size=20)
         self._northstar_pub = rospy.Publisher(
-            ros_messages.topic(s.robot, "northstar"), RovioNorthStar, queue_size=10
+            convert.topic(s.robot, "northstar"), RovioNorthStar, queue_size=10
         )
         self._battery_pub = rospy.Publisher(
-            ros_messages.topic(s.robot, "battery"), BatteryState, queue_size=10
+            convert.topic(s.robot, "battery"), BatteryState, queue_size=10
         )
         self._camera_pub = rospy.Publisher(
-            ros_messages.topic(s.robot, "camera/image/compressed"), CompressedImage, queue_size=5
+            convert.topic(s.robot, "camera/image/compressed"), CompressedImage, queue_size=5
         )
-        rospy.Subscriber(
-            ros_messages.topic(s.robot, "cmd_vel"), Twist, self._on_cmd_vel, queue_size=1
-        )
+        rospy.Subscriber(convert.topic(s.robot, "cmd_vel"), Twist, self._on_cmd_vel, queue_size=1)
 
     def spin(self) -> None:
         loops = [
@@ -203,25 +199,23 @@ class RovioProxy:
         odom.add_ticks(ticks.left, ticks.right, ticks.rear, dt)
         stamp = rospy.Time.now()
         robot = self.settings.robot
-        message = ros_messages.odometry_message(
+        message = convert.odometry_message(
             robot, stamp, (odom.x, odom.y, odom.theta), (odom.velocity[0], odom.velocity[2])
         )
         message.twist.twist.linear.y = odom.velocity[1]
         self._odom_pub.publish(message)
-        self._tf_pub.publish(ros_messages.odometry_transform(message))
+        self._tf_pub.publish(convert.odometry_transform(message))
         self._northstar_pub.publish(
-            ros_messages.northstar_message(
-                robot, stamp, report, self.settings.northstar_units_per_metre
-            )
+            convert.northstar_message(robot, stamp, report, self.settings.northstar_units_per_metre)
         )
-        self._battery_pub.publish(ros_messages.rovio_battery_message(robot, stamp, report))
+        self._battery_pub.publish(convert.rovio_battery_message(robot, stamp, report))
         return True
 
     def _camera_once(self) -> bool:
         self._frame_number += 1
         jpeg = self._client.camera_frame(self._frame_number)
         self._camera_pub.publish(
-            ros_messages.camera_message(self.settings.robot, rospy.Time.now(), jpeg)
+            convert.camera_message(self.settings.robot, rospy.Time.now(), jpeg)
         )
         return True
 

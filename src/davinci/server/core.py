@@ -16,9 +16,12 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from davinci.backends import Backend, get_backend
 from davinci.io import ScanStream, open_scan_stream
 from davinci.io.stream import concatenate_streams
+from davinci.io.trajectory import read_trajectory
 from davinci.maps import OccupancyMap
 from davinci.names import validate_name
 from davinci.server.jobs import Job, JobQueue
@@ -154,6 +157,17 @@ class DavinciServer:
         if job is None:
             raise RequestError(f"unknown job id {job_id!r}")
         return job
+
+    def list_jobs(self) -> list[Job]:
+        """Every job the server has (its jobs.json, earlier runs' too), oldest first."""
+        return self.jobs.jobs()
+
+    def map_trajectory(self, map_name: str, version: int = 0) -> tuple[MapVersion, np.ndarray]:
+        """The (N, 4) ``timestamp x y theta`` path a map version was built along; (0, 4) when
+        that version has none (maps built before trajectories were kept)."""
+        found = self.map_version(map_name, version)
+        path = self.maps.directory(found) / "trajectory.txt"
+        return found, read_trajectory(path) if path.is_file() else np.zeros((0, 4))
 
     def map_section(
         self,

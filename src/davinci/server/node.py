@@ -1,7 +1,8 @@
 """The ``davinci_server`` ROS node: the server's services and topics over rospy.
 
 Services: ``/davinci/build_map``, ``/davinci/job_status``, ``/davinci/get_map_section``,
-``/davinci/list_maps``, ``/davinci/list_bags`` and the standard ``/davinci/static_map``
+``/davinci/list_maps``, ``/davinci/list_bags``, ``/davinci/list_jobs``,
+``/davinci/get_map_trajectory`` and the standard ``/davinci/static_map``
 (nav_msgs/GetMap, so map_server clients work unchanged). Topics: ``/davinci/jobs`` (JobStatus on
 every change), latched ``/davinci/map`` and ``/davinci/map_metadata`` (the latest map),
 latched ``/davinci/map_updated`` (MapInfo of each new version).
@@ -20,12 +21,19 @@ import rospy
 from nav_msgs.msg import MapMetaData, OccupancyGrid
 from nav_msgs.srv import GetMap, GetMapResponse
 
-from davinci.msg import BagInfo, JobStatus, MapInfo
-from davinci.ros.convert import map_metadata, occupancy_grid, pose_from_xy_yaw, ros_time
+from davinci.msg import JobStatus, MapInfo
+from davinci.ros.convert import (
+    bag_info_message,
+    job_status_message,
+    map_info_message,
+    map_metadata,
+    occupancy_grid,
+    trajectory_path,
+)
 from davinci.ros.params import float_list, open_store_from_params, robot_list
 from davinci.server.building import build_map_files
 from davinci.server.core import DavinciServer, MapDefaults, RequestError, ServerConfig
-from davinci.server.jobs import STATES, Job
+from davinci.server.jobs import Job
 from davinci.server.maps import MapVersion
 from davinci.srv import (
     BuildMap,
@@ -34,54 +42,15 @@ from davinci.srv import (
     GetJobStatusResponse,
     GetMapSection,
     GetMapSectionResponse,
+    GetMapTrajectory,
+    GetMapTrajectoryResponse,
     ListBags,
     ListBagsResponse,
+    ListJobs,
+    ListJobsResponse,
     ListMaps,
     ListMapsResponse,
 )
-
-
-def job_status_message(job: Job) -> JobStatus:
-    return JobStatus(
-        job_id=job.job_id,
-        state=STATES.index(job.state),
-        state_name=job.state,
-        progress=job.progress,
-        message=job.message,
-        map_name=job.map_name,
-        map_version=job.map_version,
-        created=ros_time(job.created),
-        updated=ros_time(job.updated),
-    )
-
-
-def map_info_message(version: MapVersion) -> MapInfo:
-    return MapInfo(
-        name=version.name,
-        version=version.version,
-        created=ros_time(version.created),
-        resolution=version.resolution,
-        width=version.width,
-        height=version.height,
-        origin=pose_from_xy_yaw(*version.origin),
-        job_id=version.job_id,
-        robots=list(version.robots),
-    )
-
-
-def bag_info_message(record) -> BagInfo:
-    return BagInfo(
-        bag_id=record.bag_id,
-        robot=record.robot,
-        path=record.path,
-        sha256=record.sha256,
-        size=record.size,
-        start=ros_time(record.start),
-        end=ros_time(record.end),
-        topics=list(record.topics),
-        message_counts=[record.topics[topic] for topic in record.topics],
-        uploader=record.uploader,
-    )
 
 
 def answers_errors(response_type: type) -> Callable:
@@ -122,6 +91,8 @@ class ServerNode:
         rospy.Service("/davinci/get_map_section", GetMapSection, self.get_map_section)
         rospy.Service("/davinci/list_maps", ListMaps, self.list_maps)
         rospy.Service("/davinci/list_bags", ListBags, self.list_bags)
+        rospy.Service("/davinci/list_jobs", ListJobs, self.list_jobs)
+        rospy.Service("/davinci/get_map_trajectory", GetMapTrajectory, self.get_map_trajectory)
         rospy.Service("/davinci/static_map", GetMap, self.static_map)
         if self.server.config.rebuild_after_s > 0:
             rospy.Timer(rospy.Duration(min(10.0, self.server.config.rebuild_after_s)), self._tick)
@@ -183,6 +154,25 @@ class ServerNode:
             success=True,
             message=f"{len(records)} bag(s)",
             bags=[bag_info_message(record) for record in records],
+        )
+
+    @answers_errors(ListJobsResponse)
+    def list_jobs(self, request) -> ListJobsResponse:
+        jobs = self.server.list_jobs()
+        return ListJobsResponse(
+            success=True,
+            message=f"{len(jobs)} job(s)",
+            jobs=[job_status_message(job) for job in jobs],
+        )
+
+    @answers_errors(GetMapTrajectoryResponse)
+    def get_map_trajectory(self, request) -> GetMapTrajectoryResponse:
+        version, poses = self.server.map_trajectory(request.map_name, request.version)
+        return GetMapTrajectoryResponse(
+            success=True,
+            message=f"map {version.name} version {version.version}: {len(poses)} pose(s)",
+            version=version.version,
+            path=trajectory_path(poses),
         )
 
     def static_map(self, request) -> GetMapResponse:
