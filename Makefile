@@ -20,6 +20,8 @@ APT_PACKAGES := ros-core-dev catkin rosbash ros-message-generation ros-message-r
 	libnav-msgs-dev libgeometry-msgs-dev libtf2-msgs-dev python3-venv python3-dev \
 	build-essential cmake openssl
 APT_PACKAGES += chromium  # headless browser for the gateway's web page tests
+APT_PACKAGES += python3-diagnostic-msgs python3-stereo-msgs python3-trajectory-msgs \
+	python3-visualization-msgs  # message types of rosbridge's conversion test cases
 SETUP_STAMPS := $(STAMPS)/apt $(STAMPS)/venv $(STAMPS)/catkin
 PACKAGE_PARTS := package.xml CMakeLists.txt setup.py msg srv src scripts launch
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import base64
 import math
+import time
 
 import genpy
 import pytest
@@ -41,8 +42,8 @@ INTEGER_MESSAGES = {
 
 
 def round_trip(message: genpy.Message) -> genpy.Message:
-    """JSON and back, and binary and back: both must give the message unchanged."""
-    as_json = message_to_json(message)
+    """JSON (lossless) and back, and binary and back: both must give the message unchanged."""
+    as_json = message_to_json(message, lossless_floats=True)
     again = json_to_message(type(message), as_json)
     assert message_to_binary(again) == message_to_binary(message)
     assert binary_to_message(type(message), message_to_binary(message)) == again
@@ -78,10 +79,26 @@ def test_floats_including_non_finite(message_class):
     for name in ("NaN", "Infinity", "-Infinity"):
         value = json_to_message(message_class, {"data": name}).data
         assert not math.isfinite(value)
-        assert message_to_json(message_class(data=value)) == {"data": name}
+        # rosbridge writes null; the lossless option keeps which non-finite value it was
+        assert message_to_json(message_class(data=value)) == {"data": None}
+        assert message_to_json(message_class(data=value), lossless_floats=True) == {"data": name}
+    assert math.isnan(json_to_message(message_class, {"data": None}).data)  # null reads back
     for wrong in ("1.0", True, [1.0]):
         with pytest.raises(ConversionError, match="expected a number"):
             json_to_message(message_class, {"data": wrong})
+    with pytest.raises(ConversionError, match=r"message\.data: \d+ is out of range"):
+        json_to_message(message_class, {"data": 10**400})
+
+
+def test_a_float_must_fit_its_width():
+    """1e39 is a fine float64 but no float32: a clear error, never the encoder's OverflowError."""
+    with pytest.raises(ConversionError, match=r"message\.data: 1e\+39 is out of range for float32"):
+        json_to_message(std.Float32, {"data": 1e39})
+    assert round_trip(json_to_message(std.Float64, {"data": 1e39})).data == 1e39
+    largest = 3.4028234663852886e38
+    assert round_trip(json_to_message(std.Float32, {"data": -largest})).data == -largest
+    with pytest.raises(ConversionError, match="cannot serialise"):
+        message_to_binary(std.Float32(data=1e39))  # built in code, not from JSON
 
 
 def test_strings_are_unicode_text():
@@ -104,6 +121,22 @@ def test_time_and_duration_as_secs_nsecs():
         json_to_message(std.Time, {"data": 12.5})
     with pytest.raises(ConversionError, match=r"message\.data\.nsecs: expected an integer"):
         json_to_message(std.Time, {"data": {"secs": 1, "nsecs": 0.5}})
+    assert json_to_message(std.Time, {"data": {"nsecs": 7}}).data == genpy.Time(0, 7)
+
+
+def test_now_and_headers_are_stamped_as_rosbridge_does():
+    before = time.time()
+    now = json_to_message(std.Time, {"data": "now"}).data
+    assert before - 1 <= now.to_sec() <= time.time() + 1
+    with pytest.raises(ConversionError, match='or "now"'):
+        json_to_message(std.Time, {"data": "yesterday"})
+    with pytest.raises(ConversionError, match=r'expected \{"secs": int, "nsecs": int\}, got'):
+        json_to_message(std.Duration, {"data": "now"})  # rosbridge has no "now" duration
+    stamped = json_to_message(Odometry, {"header": {"frame_id": "robot1/odom"}}).header
+    assert before - 1 <= stamped.stamp.to_sec() <= time.time() + 1
+    given = json_to_message(Odometry, {"header": {"stamp": {"secs": 3, "nsecs": 0}}}).header
+    assert given.stamp == genpy.Time(3, 0)
+    assert json_to_message(Odometry, {}).header.stamp == genpy.Time()  # no header: untouched
 
 
 def test_fixed_and_variable_arrays():
@@ -120,7 +153,8 @@ def test_fixed_and_variable_arrays():
     with pytest.raises(ConversionError, match="expected a JSON array"):
         json_to_message(CameraInfo, {"D": 1.0})
     scan = round_trip(json_to_message(LaserScan, {"ranges": [1.0, "Infinity", 2.5]}))
-    assert message_to_json(scan)["ranges"] == [1.0, "Infinity", 2.5]
+    assert message_to_json(scan)["ranges"] == [1.0, None, 2.5]
+    assert message_to_json(scan, lossless_floats=True)["ranges"] == [1.0, "Infinity", 2.5]
     grid = round_trip(json_to_message(OccupancyGrid, {"data": [-1, 0, 100, 127, -128]}))
     assert message_to_json(grid)["data"] == [-1, 0, 100, 127, -128]
     with pytest.raises(ConversionError, match=r"message\.data\[0\]: 128 is out of range"):
@@ -129,7 +163,7 @@ def test_fixed_and_variable_arrays():
     assert message_to_json(round_trip(names))["topics"] == ["/a", "/b"]
 
 
-def test_uint8_arrays_are_base64():
+def test_uint8_arrays_are_written_as_base64_and_read_from_base64_or_ints():
     pixels = bytes(range(256))
     image = json_to_message(Image, {"data": base64.b64encode(pixels).decode(), "encoding": "mono8"})
     assert image.data == pixels
@@ -138,8 +172,16 @@ def test_uint8_arrays_are_base64():
     assert message_to_json(Image(data=[1, 2, 3]))["data"] == base64.b64encode(b"\1\2\3").decode()
     with pytest.raises(ConversionError, match="invalid base64"):
         json_to_message(Image, {"data": "not base64!"})
-    with pytest.raises(ConversionError, match=r"expected base64 text for uint8\[\]"):
-        json_to_message(Image, {"data": [1, 2, 3]})
+    # rosbridge and roslibjs clients may send the bytes as a list of ints
+    listed = json_to_message(Image, {"data": [1, 2, 255]})
+    assert listed.data == b"\1\2\xff"
+    assert message_to_json(round_trip(listed))["data"] == base64.b64encode(b"\1\2\xff").decode()
+    with pytest.raises(ConversionError, match=r"message\.data\[1\]: 256 is out of range"):
+        json_to_message(Image, {"data": [1, 256]})
+    with pytest.raises(ConversionError, match=r"message\.data\[0\]: expected an integer"):
+        json_to_message(Image, {"data": [1.5]})
+    with pytest.raises(ConversionError, match=r"expected base64 text or a JSON array of uint8"):
+        json_to_message(Image, {"data": {"0": 1}})
 
 
 def test_nested_messages_and_header():

@@ -40,6 +40,8 @@ class GatewayConfig:
     services: dict[str, str] = field(default_factory=lambda: dict(DEFAULT_SERVICES))
     topics: tuple[str, ...] = DEFAULT_TOPICS
     ros_timeout_s: float = 30.0
+    lossless_floats: bool = False
+    """Write non-finite floats as "NaN"/"Infinity"/"-Infinity", not rosbridge's null."""
 
     @property
     def tls(self) -> bool:

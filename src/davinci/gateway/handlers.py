@@ -162,11 +162,16 @@ class ApiHandler(tornado.web.RequestHandler):
     def write_message(self, message: Any, status: int = 200) -> None:
         """A ROS message as rosbridge JSON, or its binary form when the client asks for it."""
         if not self.wants_ros_binary():
-            self.write_json(message_to_json(message), status)
+            self.write_json(self.message_json(message), status)
             return
         self.set_status(status)
         self.set_ros_headers(message)
         self.finish(message_to_binary(message))
+
+    def message_json(self, message: Any) -> dict[str, Any]:
+        """rosbridge JSON of a message (non-finite floats as null, or as strings when the
+        gateway's ~lossless_floats is set)."""
+        return message_to_json(message, self.context.config.lossless_floats)
 
     def set_ros_headers(self, message: Any) -> None:
         self.set_header("Content-Type", ROS_BINARY)
@@ -316,7 +321,7 @@ class MapsHandler(ApiHandler):
         if name:
             self.name_argument("map", name)
         response = await self.blocking(self.context.bridge.call_server, "list_maps", map_name=name)
-        self.write_json({"maps": [message_to_json(info) for info in response.maps]})
+        self.write_json({"maps": [self.message_json(info) for info in response.maps]})
 
 
 class MapHandler(ApiHandler):
@@ -438,13 +443,13 @@ class MapBuildHandler(MessageBodyHandler):
 class JobsHandler(ApiHandler):
     async def get(self) -> None:
         response = await self.blocking(self.context.bridge.call_server, "list_jobs")
-        self.write_json({"jobs": [message_to_json(status) for status in response.jobs]})
+        self.write_json({"jobs": [self.message_json(status) for status in response.jobs]})
 
 
 class JobHandler(ApiHandler):
     async def get(self, job_id: str) -> None:
         response = await self.blocking(self.context.bridge.call_server, "job_status", job_id=job_id)
-        self.write_json(message_to_json(response.status))
+        self.write_json(self.message_json(response.status))
 
 
 # ---- ROS services and topics, generically -------------------------------------------------------

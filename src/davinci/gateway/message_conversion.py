@@ -1,20 +1,29 @@
 """ROS messages <-> JSON for every message and service type, in rosbridge's conventions.
 
 The one place where the gateway turns HTTP bodies into ROS messages and back (rosbridge_suite's
-``message_conversion`` plays the same role). Conventions, as rosbridge uses them:
+``message_conversion`` plays the same role). A rosbridge or roslibjs client's JSON is accepted
+as rosbridge (ROS 1) accepts it, and written as rosbridge writes it
+(test/gateway/test_rosbridge_conformance.py ports rosbridge's own test cases):
 
 - a message is a JSON object with one member per field; nested messages are nested objects and
   arrays of messages are arrays of objects;
-- ``time`` and ``duration`` are ``{"secs": int, "nsecs": int}``;
-- ``uint8[]`` and ``char[]`` (fixed or variable length) are base64 strings, since they carry bytes
-  (images, serialised payloads); every other array is a JSON array;
-- integers are range-checked for their width, ``bool`` only takes ``true``/``false``;
-- non-finite floats, which JSON cannot spell, are the strings ``"NaN"``, ``"Infinity"`` and
-  ``"-Infinity"``, so the JSON stays standard and nothing is lost.
+- ``time`` and ``duration`` are ``{"secs": int, "nsecs": int}`` (either may be left out: 0); a
+  ``time`` may also be the string ``"now"``, the current ROS time; a ``std_msgs/Header`` whose
+  ``stamp`` is left out is stamped now, as rosbridge stamps it;
+- ``uint8[]`` and ``char[]`` (fixed or variable length) are written as base64 strings, since they
+  carry bytes (images, serialised payloads), and read from base64 or from a JSON array of
+  integers 0..255; every other array is a JSON array;
+- non-finite floats, which JSON cannot spell, are written as ``null`` (rosbridge's choice; NaN
+  and the infinities then read alike); ``lossless_floats=True`` writes the strings ``"NaN"``,
+  ``"Infinity"`` and ``"-Infinity"`` instead. Both strings and ``null`` (as NaN) are read.
 
-A JSON request may leave fields out (they keep the message's defaults) but may not name a field
-the type does not have. Every error is a :class:`ConversionError` naming the field's path, e.g.
-``request.start.secs``. The ROS binary form is genpy's serialisation, unchanged.
+Stricter than rosbridge, on purpose (rosbridge passes such values on and lets the ROS encoder
+fail, or silently truncates): integers are range-checked for their width, floats must fit their
+width (``float32`` overflows at 3.4e38), fixed-length arrays must have their length, ``bool``
+only takes ``true``/``false``. A JSON request may leave fields out (they keep the message's
+defaults) but may not name a field the type does not have. Every error is a
+:class:`ConversionError` naming the field's path, e.g. ``request.start.secs``. The ROS binary
+form is genpy's serialisation, unchanged.
 """
 
 from __future__ import annotations
@@ -24,9 +33,12 @@ import binascii
 import io
 import math
 import re
+import struct
+import time
 from typing import Any
 
 import genpy
+import rospy
 from genpy.message import get_message_class, get_service_class
 
 INTEGER_RANGES: dict[str, tuple[int, int]] = {
@@ -47,6 +59,8 @@ TIME_TYPES: dict[str, type[genpy.TVal]] = {"time": genpy.Time, "duration": genpy
 # secs of a time is uint32 and of a duration int32 on the wire; nsecs is int32 for both.
 TIME_SECS_RANGE = {"time": INTEGER_RANGES["uint32"], "duration": INTEGER_RANGES["int32"]}
 NON_FINITE = {"NaN": math.nan, "Infinity": math.inf, "-Infinity": -math.inf}
+FLOAT32_PACKING = struct.Struct("<f")
+HEADER_TYPES = ("std_msgs/Header", "Header")
 ARRAY_TYPE = re.compile(r"(?P<element>.+)\[(?P<length>\d*)\]")
 
 
@@ -78,28 +92,31 @@ def service_type(type_name: str) -> type:
 # ---- ROS -> JSON ------------------------------------------------------------------------------
 
 
-def message_to_json(message: genpy.Message) -> dict[str, Any]:
-    """A JSON-ready dict of ``message`` in rosbridge's conventions."""
+def message_to_json(message: genpy.Message, lossless_floats: bool = False) -> dict[str, Any]:
+    """A JSON-ready dict of ``message`` in rosbridge's conventions; ``lossless_floats`` writes
+    non-finite floats as ``"NaN"``/``"Infinity"``/``"-Infinity"`` instead of ``null``."""
     return {
-        name: _value_to_json(getattr(message, name), slot_type)
+        name: _value_to_json(getattr(message, name), slot_type, lossless_floats)
         for name, slot_type in zip(message.__slots__, message._slot_types, strict=True)
     }
 
 
-def _value_to_json(value: Any, slot_type: str) -> Any:
+def _value_to_json(value: Any, slot_type: str, lossless_floats: bool) -> Any:
     array = ARRAY_TYPE.fullmatch(slot_type)
     if array:
         element = array["element"]
         if element in BYTE_ARRAY_ELEMENTS:
             raw = value if isinstance(value, bytes | bytearray) else bytes(value)
             return base64.b64encode(raw).decode("ascii")
-        return [_value_to_json(item, element) for item in value]
+        return [_value_to_json(item, element, lossless_floats) for item in value]
     if slot_type in TIME_TYPES:
         return {"secs": value.secs, "nsecs": value.nsecs}
     if slot_type in FLOAT_TYPES:
-        return value if math.isfinite(value) else _non_finite_name(value)
+        if math.isfinite(value):
+            return value
+        return _non_finite_name(value) if lossless_floats else None
     if isinstance(value, genpy.Message):
-        return message_to_json(value)
+        return message_to_json(value, lossless_floats)
     return value
 
 
@@ -127,9 +144,18 @@ def json_to_message(
             f"{message_class._type} has no field(s) {', '.join(unknown)} "
             f"(fields: {', '.join(message.__slots__) or 'none'})",
         )
+    if message_class._type in HEADER_TYPES and "stamp" not in values:
+        message.stamp = ros_now()
     for name, value in values.items():
         setattr(message, name, _value_from_json(value, slot_types[name], f"{path}.{name}"))
     return message
+
+
+def ros_now() -> genpy.Time:
+    """The current ROS time (simulated time too), or the wall clock outside a ROS node."""
+    if rospy.rostime.is_rostime_initialized():
+        return rospy.get_rostime()
+    return genpy.Time.from_sec(time.time())
 
 
 def _value_from_json(value: Any, slot_type: str, path: str) -> Any:
@@ -154,19 +180,20 @@ def _value_from_json(value: Any, slot_type: str, path: str) -> Any:
 
 
 def _array_from_json(value: Any, element: str, length: str, path: str) -> Any:
-    if element in BYTE_ARRAY_ELEMENTS:
-        if not isinstance(value, str):
-            raise ConversionError(
-                path, f"expected base64 text for {element}[], got {_describe(value)}"
-            )
+    if element in BYTE_ARRAY_ELEMENTS and isinstance(value, str):
         try:
             items: Any = base64.b64decode(value, validate=True)
         except binascii.Error as error:
             raise ConversionError(path, f"invalid base64: {error}") from None
     elif not isinstance(value, list):
-        raise ConversionError(path, f"expected a JSON array of {element}, got {_describe(value)}")
+        expected = (
+            "base64 text or a JSON array" if element in BYTE_ARRAY_ELEMENTS else "a JSON array"
+        )
+        raise ConversionError(path, f"expected {expected} of {element}, got {_describe(value)}")
     else:
         items = [_value_from_json(item, element, f"{path}[{i}]") for i, item in enumerate(value)]
+        if element in BYTE_ARRAY_ELEMENTS:
+            items = bytes(items)  # genpy's type for uint8[] and char[], as base64 gives it
     if length and len(items) != int(length):
         raise ConversionError(path, f"expected exactly {length} elements, got {len(items)}")
     return items
@@ -182,17 +209,28 @@ def _integer(value: Any, slot_type: str, path: str) -> int:
 
 
 def _float(value: Any, slot_type: str, path: str) -> float:
+    if value is None:  # how rosbridge (and message_to_json by default) writes a non-finite float
+        return math.nan
     if isinstance(value, str) and value in NON_FINITE:
         return NON_FINITE[value]
     if isinstance(value, bool) or not isinstance(value, int | float):
         raise ConversionError(path, f"expected a number ({slot_type}), got {_describe(value)}")
-    return float(value)
+    try:
+        number = float(value)
+        if slot_type == "float32":
+            FLOAT32_PACKING.pack(number)  # what the ROS encoder does with it
+    except OverflowError:
+        raise ConversionError(path, f"{value!r} is out of range for {slot_type}") from None
+    return number
 
 
 def _time(value: Any, slot_type: str, path: str) -> genpy.TVal:
+    if slot_type == "time" and value == "now":
+        return ros_now()
     if not isinstance(value, dict) or set(value) - {"secs", "nsecs"}:
+        now = ' or "now"' if slot_type == "time" else ""
         raise ConversionError(
-            path, f'expected {{"secs": int, "nsecs": int}}, got {_describe(value)}'
+            path, f'expected {{"secs": int, "nsecs": int}}{now}, got {_describe(value)}'
         )
     secs = value.get("secs", 0)
     nsecs = value.get("nsecs", 0)
@@ -225,7 +263,7 @@ def message_to_binary(message: genpy.Message) -> bytes:
     buffer = io.BytesIO()
     try:
         message.serialize(buffer)
-    except (genpy.SerializationError, TypeError, ValueError) as error:
+    except (genpy.SerializationError, TypeError, ValueError, OverflowError, struct.error) as error:
         raise ConversionError(message._type, f"cannot serialise: {error}") from None
     return buffer.getvalue()
 

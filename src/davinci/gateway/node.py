@@ -32,6 +32,7 @@ def config_from_params() -> GatewayConfig:
         max_upload_bytes=int(float(rospy.get_param("~max_upload_mb", 512)) * 2**20),
         rate=float(rospy.get_param("~rate_per_s", 50.0)),
         burst=int(rospy.get_param("~rate_burst", 200)),
+        lossless_floats=bool(rospy.get_param("~lossless_floats", False)),
     )
     services = rospy.get_param("~services", None)
     if services is not None:
