@@ -13,39 +13,11 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-from davinci.proxies import oi_sensors as packets
-from davinci.proxies.diff_drive_odometry import MM_PER_COUNT, integrate_arc
-from davinci.proxies.oi_commands import MAX_WHEEL_VELOCITY_MM_S, RADIUS_STRAIGHT, Opcode
-from davinci.proxies.oi_drive import WHEEL_BASE_MM
+from davinci.emulators import oi_spec as oi
+from davinci.emulators.kinematics import move_body
+from davinci.emulators.oi_spec import MODE_FULL, MODE_OFF, MODE_PASSIVE, MODE_SAFE
 
-MODE_OFF, MODE_PASSIVE, MODE_SAFE, MODE_FULL = 0, 1, 2, 3
-
-# Data bytes after each fixed-length opcode of the Roomba 500 OI (song, stream and query list
-# have a length byte of their own and are handled apart).
-FIXED_DATA_BYTES = {
-    128: 0,
-    129: 1,
-    130: 0,
-    131: 0,
-    132: 0,
-    133: 0,
-    134: 0,
-    135: 0,
-    136: 0,
-    137: 4,
-    138: 1,
-    139: 3,
-    141: 1,
-    142: 1,
-    143: 0,
-    144: 3,
-    145: 4,
-    146: 4,
-    147: 1,
-    150: 1,
-    173: 0,
-}
-SONG = 140
+__all__ = ["MODE_FULL", "MODE_OFF", "MODE_PASSIVE", "MODE_SAFE", "RoombaSimulation"]
 
 IDLE_CURRENT_MA = 150.0
 MOTOR_CURRENT_MA_PER_MM_S = 0.6
@@ -55,7 +27,7 @@ MOTOR_CURRENT_MA_PER_MM_S = 0.6
 class RoombaSimulation:
     """State of the simulated robot; poses in metres and radians, world frame = start pose."""
 
-    wheel_base_mm: float = WHEEL_BASE_MM
+    wheel_base_mm: float = oi.WHEEL_BASE_MM
     mode: int = MODE_OFF
     x: float = 0.0
     y: float = 0.0
@@ -103,11 +75,11 @@ class RoombaSimulation:
     def _command_length(buffer: bytearray) -> int | None:
         """Bytes of the command at the start of buffer, 0 if no opcode, None if incomplete."""
         opcode = buffer[0]
-        if opcode in FIXED_DATA_BYTES:
-            length = 1 + FIXED_DATA_BYTES[opcode]
-        elif opcode in (Opcode.STREAM, Opcode.QUERY_LIST):
+        if opcode in oi.DATA_BYTES:
+            length = 1 + oi.DATA_BYTES[opcode]
+        elif opcode in (oi.STREAM, oi.QUERY_LIST):
             length = None if len(buffer) < 2 else 2 + buffer[1]
-        elif opcode == SONG:
+        elif opcode == oi.SONG:
             length = None if len(buffer) < 3 else 3 + 2 * buffer[2]
         else:
             return 0
@@ -115,45 +87,44 @@ class RoombaSimulation:
 
     def _execute(self, command: bytes) -> bytes:
         opcode, data = command[0], command[1:]
-        if opcode == Opcode.START:
+        if opcode == oi.START:
             self.mode = MODE_PASSIVE
         elif self.mode == MODE_OFF:
             return b""  # only Start is heard while the OI is off
-        elif opcode == Opcode.STOP:
+        elif opcode == oi.STOP:
             self.mode, self.stream_ids = MODE_OFF, []
             self._set_wheels(0, 0)
-        elif opcode in (Opcode.SAFE, Opcode.FULL):
-            self.mode = MODE_SAFE if opcode == Opcode.SAFE else MODE_FULL
-        elif opcode == Opcode.POWER:
+        elif opcode in (oi.SAFE, oi.FULL):
+            self.mode = MODE_SAFE if opcode == oi.SAFE else MODE_FULL
+        elif opcode == oi.POWER:
             self.mode = MODE_PASSIVE
             self._set_wheels(0, 0)
-        elif opcode in (Opcode.DRIVE, Opcode.DRIVE_DIRECT):
+        elif opcode in (oi.DRIVE, oi.DRIVE_DIRECT):
             if self.mode in (MODE_SAFE, MODE_FULL):
                 self._drive(opcode, data)
-        elif opcode == Opcode.SENSORS:
+        elif opcode == oi.SENSORS:
             return self._query([data[0]])
-        elif opcode == Opcode.QUERY_LIST:
+        elif opcode == oi.QUERY_LIST:
             return self._query(list(data[1:]))
-        elif opcode == Opcode.STREAM:
+        elif opcode == oi.STREAM:
             self.stream_ids, self.stream_paused = list(data[1:]), False
-        elif opcode == Opcode.PAUSE_RESUME_STREAM:
+        elif opcode == oi.PAUSE_RESUME_STREAM:
             self.stream_paused = data[0] == 0
         return b""
 
     def _drive(self, opcode: int, data: bytes) -> None:
         first = int.from_bytes(data[:2], "big", signed=True)
         second = int.from_bytes(data[2:], "big", signed=True)
-        if opcode == Opcode.DRIVE_DIRECT:
+        if opcode == oi.DRIVE_DIRECT:
             self._set_wheels(first, second)  # right wheel first
             return
         velocity, radius = first, second
-        radius_code = radius & 0xFFFF  # the straight specials 0x8000 / 0x7FFF
         half_base = self.wheel_base_mm / 2.0
-        if radius_code in (RADIUS_STRAIGHT, 0x7FFF) or velocity == 0:
+        if radius & 0xFFFF in oi.STRAIGHT_RADII or velocity == 0:
             self._set_wheels(velocity, velocity)
-        elif radius == 1:
+        elif radius == oi.TURN_IN_PLACE_COUNTER_CLOCKWISE:
             self._set_wheels(velocity, -velocity)
-        elif radius == -1:
+        elif radius == oi.TURN_IN_PLACE_CLOCKWISE:
             self._set_wheels(-velocity, velocity)
         else:
             self._set_wheels(
@@ -161,52 +132,49 @@ class RoombaSimulation:
             )
 
     def _set_wheels(self, right: float, left: float) -> None:
-        limit = MAX_WHEEL_VELOCITY_MM_S
+        limit = oi.VELOCITY_LIMIT_MM_S
         self.right_mm_s = max(-limit, min(limit, right))
         self.left_mm_s = max(-limit, min(limit, left))
 
     # --- sensors --------------------------------------------------------------------------
     def _query(self, packet_ids: list[int]) -> bytes:
-        try:
-            singles = packets.expand_packet_ids(packet_ids)
-        except packets.PacketError:
+        singles = oi.single_packets(packet_ids)
+        if singles is None:
             return b""
-        values = self.read_sensors(singles)
-        return b"".join(packets.encode_value(i, values[i]) for i in singles)
+        return oi.sensor_data(packet_ids, self.read_sensors(singles))
 
     def stream_frame(self) -> bytes | None:
         """The frame due now if a stream is active (and not paused), else None."""
         if not self.stream_ids or self.stream_paused:
             return None
-        try:
-            singles = packets.expand_packet_ids(self.stream_ids)
-        except packets.PacketError:
+        singles = oi.single_packets(self.stream_ids)
+        if singles is None:
             return None
-        return packets.encode_stream_frame(self.read_sensors(singles), self.stream_ids)
+        return oi.stream_frame(self.stream_ids, self.read_sensors(singles))
 
     def read_sensors(self, packet_ids: list[int]) -> dict[int, int]:
         """Values of single packets; reading distance or angle restarts their count."""
         values = dict.fromkeys(packet_ids, 0)
         bits = (self.bump_right, self.bump_left, self.wheel_drop_right, self.wheel_drop_left)
-        values[packets.BUMPS_WHEEL_DROPS] = sum(int(on) << i for i, on in enumerate(bits))
+        values[oi.BUMPS_WHEEL_DROPS] = sum(int(on) << i for i, on in enumerate(bits))
         for packet_id, on in zip(
-            range(packets.CLIFF_LEFT, packets.CLIFF_RIGHT + 1), self.cliffs, strict=True
+            range(oi.CLIFF_LEFT, oi.CLIFF_RIGHT + 1), self.cliffs, strict=True
         ):
             values[packet_id] = int(on)
-        if packets.DISTANCE in values:
-            values[packets.DISTANCE] = whole = _clip16(math.trunc(self._distance_mm))
+        if oi.DISTANCE in values:
+            values[oi.DISTANCE] = whole = _clip16(math.trunc(self._distance_mm))
             self._distance_mm -= whole
-        if packets.ANGLE in values:
-            values[packets.ANGLE] = whole = _clip16(math.trunc(self._angle_deg))
+        if oi.ANGLE in values:
+            values[oi.ANGLE] = whole = _clip16(math.trunc(self._angle_deg))
             self._angle_deg -= whole
-        values[packets.CHARGING_STATE] = self.charging_state
-        values[packets.VOLTAGE] = round(14000 + 2000 * self.charge_mah / self.capacity_mah)
-        values[packets.CURRENT] = -round(self.current_ma())
-        values[packets.BATTERY_CHARGE] = round(self.charge_mah)
-        values[packets.BATTERY_CAPACITY] = self.capacity_mah
-        values[packets.OI_MODE] = self.mode
-        values[packets.LEFT_ENCODER_COUNTS] = _wrap16(math.floor(self._left_counts))
-        values[packets.RIGHT_ENCODER_COUNTS] = _wrap16(math.floor(self._right_counts))
+        values[oi.CHARGING_STATE] = self.charging_state
+        values[oi.VOLTAGE] = round(14000 + 2000 * self.charge_mah / self.capacity_mah)
+        values[oi.CURRENT] = -round(self.current_ma())
+        values[oi.BATTERY_CHARGE] = round(self.charge_mah)
+        values[oi.BATTERY_CAPACITY] = self.capacity_mah
+        values[oi.OI_MODE] = self.mode
+        values[oi.LEFT_ENCODER] = _wrap16(math.floor(self._left_counts))
+        values[oi.RIGHT_ENCODER] = _wrap16(math.floor(self._right_counts))
         return {i: values[i] for i in packet_ids}
 
     def current_ma(self) -> float:
@@ -224,13 +192,14 @@ class RoombaSimulation:
             self._set_wheels(0, 0)
         d_right, d_left = self.right_mm_s * dt, self.left_mm_s * dt
         ds_mm, dtheta = (d_right + d_left) / 2.0, (d_right - d_left) / self.wheel_base_mm
-        self.x, self.y, self.theta = integrate_arc(
-            self.x, self.y, self.theta, ds_mm / 1000.0, dtheta
-        )
+        if dt > 0:
+            self.x, self.y, self.theta = move_body(
+                self.x, self.y, self.theta, ds_mm / 1000.0 / dt, 0.0, dtheta / dt, dt
+            )
         self._distance_mm += ds_mm
         self._angle_deg += math.degrees(dtheta)
-        self._left_counts += d_left / MM_PER_COUNT
-        self._right_counts += d_right / MM_PER_COUNT
+        self._left_counts += d_left / oi.MM_PER_ENCODER_COUNT
+        self._right_counts += d_right / oi.MM_PER_ENCODER_COUNT
         self.charge_mah = max(0.0, self.charge_mah - self.current_ma() * dt / 3600.0)
 
 

@@ -12,31 +12,52 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from davinci.proxies.diff_drive_odometry import integrate_arc
-from davinci.proxies.omni_odometry import (
-    DEFAULT_TICKS_PER_METRE,
-    DEFAULT_WHEEL_RADIUS_M,
-    wheel_travel,
-)
-from davinci.proxies.rovio_protocol import DriveCode, speed_fraction
+from davinci.emulators.kinematics import move_body
 
+# ManualDrive (rev.cgi?Cmd=nav&action=18) drive codes of the Rovio API specification, each
+# with the body velocity direction (forward, leftward, yaw) it drives in.
 DIAGONAL = math.sqrt(0.5)
-# Body velocity direction (forward, leftward, yaw) of each drive primitive.
-_PRIMITIVES = {
-    DriveCode.FORWARD: (1.0, 0.0, 0.0),
-    DriveCode.BACKWARD: (-1.0, 0.0, 0.0),
-    DriveCode.STRAIGHT_LEFT: (0.0, 1.0, 0.0),
-    DriveCode.STRAIGHT_RIGHT: (0.0, -1.0, 0.0),
-    DriveCode.ROTATE_LEFT: (0.0, 0.0, 1.0),
-    DriveCode.ROTATE_RIGHT: (0.0, 0.0, -1.0),
-    DriveCode.DIAGONAL_FORWARD_LEFT: (DIAGONAL, DIAGONAL, 0.0),
-    DriveCode.DIAGONAL_FORWARD_RIGHT: (DIAGONAL, -DIAGONAL, 0.0),
-    DriveCode.DIAGONAL_BACKWARD_LEFT: (-DIAGONAL, DIAGONAL, 0.0),
-    DriveCode.DIAGONAL_BACKWARD_RIGHT: (-DIAGONAL, -DIAGONAL, 0.0),
-    DriveCode.ROTATE_LEFT_20_DEGREES: (0.0, 0.0, 1.0),
-    DriveCode.ROTATE_RIGHT_20_DEGREES: (0.0, 0.0, -1.0),
+DRIVE_DIRECTIONS = {
+    0: (0.0, 0.0, 0.0),  # stop
+    1: (1.0, 0.0, 0.0),  # forward
+    2: (-1.0, 0.0, 0.0),  # backward
+    3: (0.0, 1.0, 0.0),  # straight left
+    4: (0.0, -1.0, 0.0),  # straight right
+    5: (0.0, 0.0, 1.0),  # rotate left by speed
+    6: (0.0, 0.0, -1.0),  # rotate right by speed
+    7: (DIAGONAL, DIAGONAL, 0.0),  # diagonal forward left
+    8: (DIAGONAL, -DIAGONAL, 0.0),  # diagonal forward right
+    9: (-DIAGONAL, DIAGONAL, 0.0),  # diagonal backward left
+    10: (-DIAGONAL, -DIAGONAL, 0.0),  # diagonal backward right
+    17: (0.0, 0.0, 1.0),  # rotate left by 20 degrees
+    18: (0.0, 0.0, -1.0),  # rotate right by 20 degrees
 }
-HEAD_POSITIONS = {DriveCode.HEAD_UP: 204, DriveCode.HEAD_DOWN: 135, DriveCode.HEAD_MIDDLE: 170}
+TURNS_BY_20_DEGREES = (17, 18)
+STOP = 0
+# Head up, down and middle (codes 11, 12, 13) and the head position GetMCUReport then reports.
+HEAD_POSITIONS = {11: 204, 12: 135, 13: 170}
+FASTEST, SLOWEST = 1, 10  # speed codes
+
+# The simulated wheel geometry (the API documents ticks, not geometry): omni wheels at
+# ``wheel_radius`` from the centre, front left at +60 degrees, front right at -60 degrees, rear at
+# 180 degrees; a positive tick rolls a front wheel's contact point forward and the rear one's to
+# the left. Each row: the unit vector a wheel rolls along, and where it sits (unit circle).
+_WHEELS = [
+    (math.radians(-30), math.radians(60)),  # left
+    (math.radians(30), math.radians(-60)),  # right
+    (math.radians(90), math.radians(180)),  # rear
+]
+
+
+def wheel_rolls(vx: float, vy: float, w: float, wheel_radius: float) -> np.ndarray:
+    """Metres per second each wheel (left, right, rear) rolls: the velocity of its contact
+    point, v + w x p, along its rolling direction."""
+    rolls = []
+    for rolling, place in _WHEELS:
+        px, py = wheel_radius * math.cos(place), wheel_radius * math.sin(place)
+        contact = (vx - w * py, vy + w * px)
+        rolls.append(contact[0] * math.cos(rolling) + contact[1] * math.sin(rolling))
+    return np.array(rolls)
 
 
 @dataclass
@@ -46,8 +67,8 @@ class RovioSimulation:
     max_linear: float = 0.3
     max_angular: float = 1.5
     command_duration: float = 0.4
-    ticks_per_metre: float = DEFAULT_TICKS_PER_METRE
-    wheel_radius: float = DEFAULT_WHEEL_RADIUS_M
+    ticks_per_metre: float = 3000.0
+    wheel_radius: float = 0.11
     northstar_units_per_metre: float = 1000.0
     x: float = 0.0
     y: float = 0.0
@@ -63,19 +84,21 @@ class RovioSimulation:
     _ticks: np.ndarray = field(default_factory=lambda: np.zeros(3))
 
     def manual_drive(self, code: int, speed: int, now: float) -> None:
+        """Act on a ManualDrive command; ValueError for a code the API does not define."""
         self.advance(now)
-        drive = DriveCode(code)
-        if drive in HEAD_POSITIONS:
-            self.head_position = HEAD_POSITIONS[drive]
+        if code in HEAD_POSITIONS:
+            self.head_position = HEAD_POSITIONS[code]
             return
-        direction = _PRIMITIVES.get(drive, (0.0, 0.0, 0.0))
-        fraction = speed_fraction(speed)
+        if code not in DRIVE_DIRECTIONS:
+            raise ValueError(f"no Rovio drive code {code}")
+        direction = DRIVE_DIRECTIONS[code]
+        fraction = (SLOWEST + 1 - speed) / SLOWEST  # 1 (fastest) -> 1.0 .. 10 (slowest) -> 0.1
         linear, angular = self.max_linear * fraction, self.max_angular * fraction
         self._velocity = (direction[0] * linear, direction[1] * linear, direction[2] * angular)
         duration = self.command_duration
-        if drive in (DriveCode.ROTATE_LEFT_20_DEGREES, DriveCode.ROTATE_RIGHT_20_DEGREES):
+        if code in TURNS_BY_20_DEGREES:
             duration = math.radians(20) / angular
-        self._moving_until = now + duration if drive != DriveCode.STOP else now
+        self._moving_until = now + duration if code != STOP else now
 
     def advance(self, now: float) -> None:
         """Move from the last call up to now (stopping when the last command's time ran out)."""
@@ -86,14 +109,8 @@ class RovioSimulation:
         if dt <= 0:
             return
         vx, vy, w = self._velocity
-        heading = math.atan2(vy, vx)
-        x, y, theta = integrate_arc(
-            self.x, self.y, self.theta + heading, math.hypot(vx, vy) * dt, w * dt
-        )
-        self.x, self.y, self.theta = x, y, math.remainder(theta - heading, math.tau)
-        self._ticks += (
-            wheel_travel(vx * dt, vy * dt, w * dt, self.wheel_radius) * self.ticks_per_metre
-        )
+        self.x, self.y, self.theta = move_body(self.x, self.y, self.theta, vx, vy, w, dt)
+        self._ticks += wheel_rolls(vx, vy, w, self.wheel_radius) * dt * self.ticks_per_metre
 
     def take_ticks(self) -> tuple[int, int, int]:
         """Whole ticks since the last MCU report (the remainder carries over)."""

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from typing import Any, Protocol
+from typing import Any
 
 import genpy
 import numpy as np
@@ -275,23 +275,9 @@ def roomba_battery_message(
     return message
 
 
-class RovioReport(Protocol):
-    """The fields of a Rovio GetReport answer these messages need (davinci.proxies decodes it)."""
-
-    x: int
-    y: int
-    theta: float
-    room: int
-    signal_strength: int
-    state: int
-    charging: bool
-
-    @property
-    def battery_fraction(self) -> float: ...
-
-
-def rovio_battery_message(robot: str, stamp: genpy.Time, report: RovioReport) -> BatteryState:
-    """GetReport's battery level (as a fraction) and charging flag as a BatteryState."""
+def rovio_battery_message(robot: str, stamp: genpy.Time, report: Any) -> BatteryState:
+    """A Rovio GetReport's battery level (``battery_fraction``) and ``charging`` flag as a
+    BatteryState; ``report`` is a davinci.proxies.rovio_protocol.RovioReport."""
     message = BatteryState()
     message.header.stamp = stamp
     message.header.frame_id = frame_names(robot)[1]
@@ -309,8 +295,9 @@ def rovio_battery_message(robot: str, stamp: genpy.Time, report: RovioReport) ->
 
 
 def northstar_message(
-    robot: str, stamp: genpy.Time, report: RovioReport, units_per_metre: float
+    robot: str, stamp: genpy.Time, report: Any, units_per_metre: float
 ) -> RovioNorthStar:
+    """The NorthStar fields of a Rovio GetReport (x, y, theta, room, signal_strength, state)."""
     message = RovioNorthStar()
     message.header.stamp = stamp
     message.header.frame_id = f"{robot}/northstar"
