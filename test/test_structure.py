@@ -18,10 +18,6 @@ PACKAGE_ROOT = ROOT / "src" / "davinci"
 SUBPACKAGES = sorted(
     path.name for path in PACKAGE_ROOT.iterdir() if path.is_dir() and any(path.glob("*.py"))
 )
-# slam/mapping.py importing davinci.backends closes cycles (slam -> backends -> slam, and through
-# hadoop); the lead removes that import while restructuring those files (issue 15). The test
-# fails as soon as the import is gone, so that the exemption is deleted with it.
-PENDING_EDGE = ("slam", "backends")
 
 
 def imported_modules(source: str, module: str) -> Iterator[str]:
@@ -105,9 +101,7 @@ def test_imports_are_read_relative_or_absolute() -> None:
 def test_no_import_cycle_between_subpackages() -> None:
     graph = dependencies()
     found = cycles(graph)
-    unexpected = [cycle for cycle in found if PENDING_EDGE not in edges_of(cycle)]
-    assert not unexpected, "import cycles: " + " | ".join(describe(c, graph) for c in unexpected)
-    assert PENDING_EDGE[1] in graph[PENDING_EDGE[0]], "drop PENDING_EDGE: that import is gone"
+    assert not found, "import cycles: " + " | ".join(describe(cycle, graph) for cycle in found)
 
 
 def test_emulators_share_nothing_with_the_proxies() -> None:

@@ -18,7 +18,7 @@ import numpy as np
 from numba import njit
 
 from davinci.slam.grid import LOG_ODDS, LOG_ODDS_SCALE
-from davinci.slam.raycast import cell_of, is_return, trace_cells
+from davinci.slam.raycast import beam_returns, cell_of, trace_cells
 from davinci.slam.tiles import cell_value
 
 
@@ -43,7 +43,7 @@ def map_correlation(
     sum_map = sum_local = sum_map2 = sum_local2 = sum_product = 0.0
     for beam in range(ranges.shape[0]):
         reading = ranges[beam]
-        returned = is_return(reading, max_range, range_cap)
+        returned = beam_returns(reading, max_range, range_cap)
         length = reading if returned else range_cap
         heading = laser_pose[2] + angles[beam]
         end_column, end_row = cell_of(

@@ -15,7 +15,7 @@ import numpy as np
 from numba import njit
 
 from davinci.slam.grid import HIT_COUNT, HIT_OFFSET_SCALE, HIT_X, LOG_ODDS
-from davinci.slam.raycast import cell_of, is_return, trace_cells
+from davinci.slam.raycast import beam_returns, cell_of, trace_cells
 from davinci.slam.tiles import TILE_MASK, TILE_SHIFT, own_tile
 
 HIT_MEAN_WINDOW = 16
@@ -66,7 +66,7 @@ def integrate_scan(
     start_column, start_row = cell_of(laser_pose[0], laser_pose[1], origin_x, origin_y, resolution)
     for beam in range(ranges.shape[0]):
         reading = ranges[beam]
-        returned = is_return(reading, max_range, range_cap)
+        returned = beam_returns(reading, max_range, range_cap)
         length = reading if returned else range_cap
         heading = laser_pose[2] + angles[beam]
         end_x = laser_pose[0] + length * math.cos(heading)

@@ -13,15 +13,15 @@ from numba import njit
 
 
 @njit(cache=True)
-def is_return(reading, max_range: float, range_cap: float):
-    """Whether a beam reading (a float, or an array of them) marks an obstacle where it ends.
+def beam_returns(ranges, max_range: float, range_cap: float = math.inf):
+    """Which beams came back from an obstacle, for one reading (a float) or an array of them.
 
-    A reading at or beyond the sensor's ``max_range`` is "no return", and one beyond the mapping
-    cap ``range_cap`` is too far to trust where it ends: either still clears space up to the cap
-    (Probabilistic Robotics Table 9.2's inverse model, as in GMapping), but marks no obstacle and
-    is no evidence in the measurement models.
+    A reading at or beyond the laser's ``max_range`` (or NaN) is "no return", and one beyond the
+    mapping cap ``range_cap``, the farthest a reading is trusted, says too little of where it
+    ends: either still clears space up to the cap (Probabilistic Robotics Table 9.2's inverse
+    model, as in GMapping) but marks no obstacle and is no evidence in the measurement models.
     """
-    return (reading < max_range) & (reading <= range_cap)
+    return (ranges < max_range) & (ranges <= range_cap)
 
 
 @njit(cache=True)
