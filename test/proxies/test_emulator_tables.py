@@ -61,7 +61,7 @@ def test_rovio_drive_codes_move_the_emulator_as_the_proxy_means(forward, leftwar
     robot = RovioSimulation(command_duration=1.0)
     robot.manual_drive(int(command.drive), command.speed, now=0.0)
     robot.advance(0.1)
-    fraction = rovio_protocol.speed_fraction(command.speed)
+    fraction = (11 - command.speed) / 10  # the API's speeds: 1 fastest .. 10 slowest
     if abs(robot.theta) > 1e-9:  # the proxy chose a rotation: the way it was asked to turn
         assert robot.theta * yaw_rate > 0 and (robot.x, robot.y) == (0.0, 0.0)
         assert abs(robot.theta) / 0.1 == pytest.approx(1.5 * fraction)

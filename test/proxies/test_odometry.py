@@ -7,13 +7,14 @@ import math
 import numpy as np
 import pytest
 
+from davinci.emulators.rovio_sim import wheel_rolls
 from davinci.proxies.diff_drive_odometry import (
     MM_PER_COUNT,
     DiffDriveOdometry,
     encoder_delta,
     integrate_arc,
 )
-from davinci.proxies.omni_odometry import OmniOdometry, body_motion, wheel_travel
+from davinci.proxies.omni_odometry import OmniOdometry, body_motion
 
 
 def test_integrate_arc_quarter_circle() -> None:
@@ -53,9 +54,9 @@ def test_encoder_counts_turn_in_place_and_forward() -> None:
 
 
 def test_omni_kinematics_round_trip() -> None:
-    travel = wheel_travel(0.3, -0.1, 0.2, radius=0.11)
+    travel = wheel_rolls(0.3, -0.1, 0.2, wheel_radius=0.11)  # the emulator's geometry, 1 s
     assert body_motion(travel, radius=0.11) == pytest.approx((0.3, -0.1, 0.2))
-    forward = wheel_travel(1.0, 0.0, 0.0, radius=0.11)
+    forward = wheel_rolls(1.0, 0.0, 0.0, wheel_radius=0.11)
     assert forward[0] == pytest.approx(forward[1]) and forward[2] == pytest.approx(0.0)
 
 
@@ -63,7 +64,7 @@ def test_omni_odometry_drives_sideways_while_turning() -> None:
     odometry = OmniOdometry(ticks_per_metre=1e6, wheel_radius=0.11)
     steps = 100
     for _ in range(steps):  # leftward 1 m while turning a quarter circle, in small steps
-        ticks = wheel_travel(0.0, 1.0 / steps, math.pi / 2 / steps, 0.11) * 1e6
+        ticks = wheel_rolls(0.0, 1.0 / steps, math.pi / 2 / steps, 0.11) * 1e6
         odometry.add_ticks(*np.round(ticks).astype(int), dt=0.01)
     assert odometry.theta == pytest.approx(math.pi / 2, abs=0.01)
     # Sideways along a quarter arc of radius 2/pi: ends at (-2/pi, 2/pi).

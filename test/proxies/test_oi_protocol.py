@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import pytest
 
+from davinci.emulators import oi_spec
 from davinci.proxies import oi_commands as oi
 from davinci.proxies import oi_drive
 from davinci.proxies import oi_sensors as packets
@@ -82,7 +83,8 @@ def test_query_response_decodes_signed_and_unsigned() -> None:
 
 
 def _frame(values: dict[int, int]) -> bytes:
-    return packets.encode_stream_frame(values, list(values))
+    """A stream frame as the emulator, written from the spec on its own, sends it."""
+    return oi_spec.stream_frame(list(values), values)
 
 
 def test_stream_frame_layout_and_checksum() -> None:

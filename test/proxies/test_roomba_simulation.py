@@ -70,7 +70,8 @@ def test_stream_frames_pause_and_resume() -> None:
     robot.receive(bytes([128, 148, 2, 7, 35]))
     robot.bump_left = True
     frame = robot.stream_frame()
-    assert frame == packets.encode_stream_frame({7: 2, 35: MODE_PASSIVE}, [7, 35])
+    # [19][n-bytes 4][7][bump left][35][mode], then the checksum that makes the sum 0 mod 256
+    assert frame == bytes([19, 4, 7, 2, 35, MODE_PASSIVE, 256 - (19 + 4 + 7 + 2 + 35 + 1)])
     robot.receive(bytes([150, 0]))
     assert robot.stream_frame() is None
     robot.receive(bytes([150, 1]))

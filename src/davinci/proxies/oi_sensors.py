@@ -100,16 +100,6 @@ def _decode_value(packet_id: int, data: bytes) -> int:
     return struct.unpack(code[fmt.size, fmt.signed], data)[0]
 
 
-def encode_value(packet_id: int, value: int) -> bytes:
-    """Data bytes of one single packet (wrapping counters such as encoder counts)."""
-    fmt = PACKET_FORMATS[packet_id]
-    bits = 8 * fmt.size
-    low, high = (-(1 << (bits - 1)), (1 << (bits - 1)) - 1) if fmt.signed else (0, (1 << bits) - 1)
-    if not low <= value <= high:
-        raise PacketError(f"packet {packet_id} value {value} outside {low}..{high}")
-    return (value & ((1 << bits) - 1)).to_bytes(fmt.size, "big")
-
-
 def decode_query_response(packet_ids: Sequence[int], data: bytes) -> dict[int, int]:
     """Values of a Sensors (142) or Query List (149) answer: the packets' data, concatenated."""
     values: dict[int, int] = {}
@@ -138,19 +128,6 @@ def decode_stream_payload(payload: bytes) -> dict[int, int]:
         values.update(decode_query_response([packet_id], chunk))
         offset += 1 + size
     return values
-
-
-def encode_stream_frame(values: dict[int, int], packet_ids: Sequence[int]) -> bytes:
-    """One stream frame carrying ``packet_ids`` (the emulator's side of the stream)."""
-    payload = bytearray()
-    for packet_id in packet_ids:
-        payload.append(packet_id)
-        for single in expand_packet_ids([packet_id]):
-            payload += encode_value(single, values[single])
-    if len(payload) > 255:
-        raise PacketError(f"stream frame payload of {len(payload)} bytes exceeds 255")
-    frame = bytes([STREAM_HEADER, len(payload)]) + bytes(payload)
-    return frame + bytes([-sum(frame) & 0xFF])
 
 
 class StreamFrameParser:

@@ -31,11 +31,6 @@ DEFAULT_TICKS_PER_METRE = 3000.0
 DEFAULT_WHEEL_RADIUS_M = 0.11
 
 
-def wheel_travel(dx: float, dy: float, dtheta: float, radius: float) -> np.ndarray:
-    """Metres each wheel (left, right, rear) rolls for a small body motion in the robot frame."""
-    return WHEEL_MATRIX @ np.array([dx, dy, dtheta * radius])
-
-
 def body_motion(travel: np.ndarray, radius: float) -> tuple[float, float, float]:
     """(dx, dy, dtheta) in the robot frame for the wheels' travel in metres."""
     dx, dy, arc = _BODY_FROM_WHEELS @ travel

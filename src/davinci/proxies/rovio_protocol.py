@@ -70,11 +70,6 @@ def speed_code(fraction: float) -> int:
     return max(FASTEST_SPEED, min(SLOWEST_SPEED, round(11 - 10 * fraction)))
 
 
-def speed_fraction(code: int) -> float:
-    """Inverse of speed_code: 1 -> 1.0, 10 -> 0.1."""
-    return (11 - code) / 10.0
-
-
 # Direction codes by the signs of (forward, leftward) translation.
 _TRANSLATIONS = {
     (1, 0): DriveCode.FORWARD,
