@@ -35,7 +35,7 @@ from numba import njit
 from scipy import ndimage
 
 from davinci.maps.occupancy_map import UNKNOWN, OccupancyMap
-from davinci.slam.likelihood_field import beam_returns
+from davinci.slam.raycast import beam_returns
 
 OCCUPIED_PERCENT = 65
 """Cells above map_server's default occupied_thresh (0.65) are obstacles."""
@@ -100,7 +100,7 @@ def scan_points(
     """The returns of a scan as (N, 2) points in the robot's base frame.
 
     ``laser_offset`` is the laser's pose (x, y, theta) in the base frame; beams without a return
-    (see davinci.slam.likelihood_field.beam_returns) are left out.
+    (see davinci.slam.raycast.beam_returns) are left out.
     """
     ranges = np.asarray(ranges, dtype=np.float64)
     angles = np.asarray(angles, dtype=np.float64)

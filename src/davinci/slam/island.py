@@ -19,10 +19,10 @@ from davinci.io import Scan
 from davinci.slam.config import SlamConfig
 from davinci.slam.correlation import map_correlation
 from davinci.slam.grid import TILE, GridGeometry, to_fixed_log_odds
-from davinci.slam.likelihood_field import beam_returns, usable_beams
+from davinci.slam.likelihood_field import usable_beams
 from davinci.slam.motion import sample_motion_model_odometry, wrap_angle
 from davinci.slam.occupancy import integrate_scans
-from davinci.slam.raycast import beam_endpoints, laser_poses_of, ray_buffer
+from davinci.slam.raycast import beam_endpoints, beam_returns, laser_poses_of, ray_buffer
 from davinci.slam.resampling import (
     copy_plan,
     effective_sample_size,

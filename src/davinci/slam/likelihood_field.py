@@ -20,17 +20,11 @@ import numpy as np
 from numba import njit
 
 from davinci.slam.grid import HIT_COUNT, HIT_OFFSET_SCALE, HIT_X, HIT_Y, LOG_ODDS
+from davinci.slam.raycast import beam_returns
 from davinci.slam.tiles import TILE_MASK, TILE_SHIFT, cell_value
 
 FREE_STEP_CELLS = math.sqrt(2.0)
 """How far before the endpoint (in cells) the "beam came through free space" cell is looked at."""
-
-
-def beam_returns(ranges: np.ndarray, max_range: float, range_cap: float = math.inf) -> np.ndarray:
-    """Which beams came back from an obstacle: below the laser's ``max_range`` (at or beyond it,
-    or NaN, means no return) and within ``range_cap``, the farthest a reading is trusted."""
-    ranges = np.asarray(ranges)
-    return (ranges < max_range) & (ranges <= range_cap)
 
 
 def usable_beams(

@@ -13,6 +13,18 @@ from numba import njit
 
 
 @njit(cache=True)
+def beam_returns(ranges, max_range: float, range_cap: float = math.inf):
+    """Which beams came back from an obstacle, for one reading (a float) or an array of them.
+
+    A reading at or beyond the laser's ``max_range`` (or NaN) is "no return", and one beyond the
+    mapping cap ``range_cap``, the farthest a reading is trusted, says too little of where it
+    ends: either still clears space up to the cap (Probabilistic Robotics Table 9.2's inverse
+    model, as in GMapping) but marks no obstacle and is no evidence in the measurement models.
+    """
+    return (ranges < max_range) & (ranges <= range_cap)
+
+
+@njit(cache=True)
 def cell_of(x: float, y: float, origin_x: float, origin_y: float, resolution: float):
     """(column, row) of the cell holding world point (x, y)."""
     return (
