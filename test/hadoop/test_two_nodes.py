@@ -20,9 +20,9 @@ from davinci.hadoop.lifecycle import format_cluster, start_cluster, stop_cluster
 from davinci.hadoop.nodes import NODE_PORTS, NODEMANAGER, start_local_node
 from davinci.io import open_scan_stream
 from davinci.io.bag import write_bag
+from davinci.pipeline.single import run_mapping
 from davinci.sim import simulate
 from davinci.slam.config import SlamConfig
-from davinci.slam.mapping import run_mapping
 
 THREE_ISLANDS = SlamConfig(particles=6, tasks=3, passes=1, seed=7)
 

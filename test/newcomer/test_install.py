@@ -64,8 +64,8 @@ def test_catkin_make_install_runs_map_server_and_gateway(tmp_path: Path) -> None
     env.update(HOME=str(tmp_path / "home"), ROS_LOG_DIR=str(tmp_path / "roslog"))
     probe = in_install_space(
         install,
-        "rospack find davinci && python -c 'import davinci.slam.mapping as m, davinci.gateway.page"
-        " as p, davinci.server.core; print(m.__file__); print(p.STATIC_DIR)'",
+        "rospack find davinci && python -c 'import davinci.slam.mapreduce as m, "
+        "davinci.gateway.page as p, davinci.server.core; print(m.__file__); print(p.STATIC_DIR)'",
         env,
         capture_output=True,
     )
