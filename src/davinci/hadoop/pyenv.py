@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import os
 import subprocess
 import sys
 import tarfile
@@ -95,7 +96,7 @@ def packed_environment(cache_dir: Path) -> Path:
     if archive.is_file():
         return archive
     cache_dir.mkdir(parents=True, exist_ok=True)
-    partial = archive.with_suffix(".partial")
+    partial = archive.with_name(f".{archive.name}.{os.getpid()}.partial")  # packers side by side
     with tarfile.open(partial, "w:gz", compresslevel=1) as tar:
         for file, name in members:
             tar.add(file, arcname=name, recursive=False)
