@@ -120,10 +120,16 @@ def test_catkin_make_install_runs_map_server_and_gateway(tmp_path: Path) -> None
                 assert time.monotonic() < deadline, (tmp_path / "launch.log").read_text()[-3000:]
                 time.sleep(1)
         assert "<html" in html.lower()
-        listed = in_install_space(
-            install, "rosservice call /davinci/list_maps '{}'", env, capture_output=True,
-            timeout=60,
-        )  # fmt: skip
+        # The gateway may answer before the server node has offered its services.
+        deadline = time.monotonic() + 120
+        while True:
+            listed = in_install_space(
+                install, "rosservice call /davinci/list_maps '{}'", env, capture_output=True,
+                timeout=60,
+            )  # fmt: skip
+            if listed.returncode == 0 or time.monotonic() > deadline:
+                break
+            time.sleep(1)
         assert listed.returncode == 0, listed.stderr
         nodes = in_install_space(install, "rosnode list", env, capture_output=True).stdout
         assert {"/davinci_server", "/data_collector", "/http_gateway"} <= set(nodes.split())
