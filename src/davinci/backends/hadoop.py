@@ -20,13 +20,16 @@ from collections.abc import Callable
 from pathlib import Path, PurePosixPath
 from urllib.parse import urlparse
 
-from davinci.backends import PassJob
+import numpy as np
+
+from davinci.backends import PassJob, TeamJob
 from davinci.hadoop.cluster import ClusterConfig
-from davinci.hadoop.driver import PassResult, ScanSource, run_pass_job
+from davinci.hadoop.driver import PassResult, ScanSource, TeamReduce, run_pass_job
 from davinci.hadoop.environment import use_cluster
 from davinci.hadoop.errors import HadoopError
 from davinci.io import ScanStream, open_scan_stream
 from davinci.io.bag import write_bag
+from davinci.maps import OccupancyMap
 from davinci.slam.records import decode_record
 from davinci.store import BagStore
 from davinci.store.bag_info import sha256_of
@@ -36,9 +39,10 @@ FAULT_ENVIRONMENT = "DAVINCI_FAULT_CRASH_ISLANDS"
 """Comma-separated islands whose first map attempt crashes (fault injection for tests)."""
 
 
-def _link_name(path: str) -> str:
-    """``scans`` plus the log's extensions, which tell open_scan_stream its format."""
-    return "scans" + "".join(PurePosixPath(path).suffixes)
+def _link_name(path: str, batch: int = 0) -> str:
+    """``scans`` (a team's batch B: ``scans-B``) plus the log's extensions, which tell
+    open_scan_stream its format."""
+    return ("scans" if batch == 0 else f"scans-{batch}") + "".join(PurePosixPath(path).suffixes)
 
 
 class HadoopBackend:
@@ -68,18 +72,21 @@ class HadoopBackend:
         self.run_id = f"{time.strftime('%Y%m%d-%H%M%S')}-{uuid.uuid4().hex[:8]}"
         self.pass_results: list[PassResult] = []
         self._source: ScanSource | None = None
+        self._sources_by_path: dict[str, str] = {}
+        """Local copy -> the hdfs:// input it came from (tasks read the original)."""
 
     def run_pass(self, job: PassJob, progress: Callable[[int], None] | None = None) -> bytes:
         meta, _ = decode_record(job.tasks[0], "map_task")
         work = f"jobs/{self.run_id}"
         try:
-            source = self._scan_source(job.scans)
+            if self._source is None:
+                self._source = self._scan_source(job.scans, self.source_url)
             result = run_pass_job(
                 self.cluster,
                 self.area,
                 f"{work}/pass-{meta['pass_index']}",
                 job.tasks,
-                source,
+                [self._source],
                 faults=self.faults,
                 map_attempts=self.map_attempts,
                 job_name=f"davinci-fastslam {self.run_id} pass {meta['pass_index']}",
@@ -95,6 +102,35 @@ class HadoopBackend:
             self.area.remove_tree(work)
         return result.reduction
 
+    def run_team(self, job: TeamJob, progress: Callable[[int], None] | None = None) -> bytes:
+        """Every batch's map tasks and the team reduce as one MapReduce job."""
+        work = f"jobs/{self.run_id}"
+        try:
+            sources = [
+                self._scan_source(stream, self._sources_by_path.get(stream.source), batch)
+                for batch, stream in enumerate(job.streams)
+            ]
+            base_uri = self._upload_base_map(job.base_map) if job.base_map is not None else None
+            result = run_pass_job(
+                self.cluster,
+                self.area,
+                f"{work}/team",
+                job.tasks,
+                sources,
+                faults=self.faults,
+                map_attempts=self.map_attempts,
+                job_name=f"davinci-fastslam {self.run_id} team of {len(sources)}",
+                team=TeamReduce(job.team.to_dict(), base_uri),
+            )
+        finally:
+            self.area.remove_tree(work)
+        self.pass_results.append(result)
+        if progress is not None:  # every task maps its whole batch in the one pass
+            progress(
+                sum(decode_record(task, "map_task", [])[0]["scan_count"] for task in job.tasks)
+            )
+        return result.reduction
+
     def open_input(self, path: str, robot: str | None = None) -> ScanStream:
         """Open a local log or bag, or an ``hdfs://`` one (copied here once; tasks read the
         HDFS original)."""
@@ -107,7 +143,9 @@ class HadoopBackend:
             raise HadoopError(f"{path}: no such file in HDFS")
         area.download(parsed.path.lstrip("/"), local)
         self.source_url = path
-        return open_scan_stream(local, robot=robot)
+        stream = open_scan_stream(local, robot=robot)
+        self._sources_by_path[stream.source] = path
+        return stream
 
     def publish(self, output_dir: str | Path) -> str:
         """Copy a finished run's output files to ``runs/<run>/`` in HDFS; returns its URI."""
@@ -117,19 +155,29 @@ class HadoopBackend:
         self.area.rename(partial, f"runs/{self.run_id}")
         return f"{self.cluster.namenode_uri}{self.area.path(f'runs/{self.run_id}')}"
 
-    def _scan_source(self, scans: ScanStream) -> ScanSource:
-        if self._source is None:
-            uri = self.source_url or self._upload(scans)
-            robot = scans.robot if uri.endswith(".bag") else ""
-            self._source = ScanSource(
-                hdfs_uri=uri,
-                link_name=_link_name(urlparse(uri).path),
-                robot=robot,
-                count=len(scans),
-                first_stamp=scans[0].stamp,
-                last_stamp=scans[-1].stamp,
+    def _scan_source(self, scans: ScanStream, uri: str | None, batch: int = 0) -> ScanSource:
+        """The stream's log in HDFS (``uri``, or uploaded now) as batch ``batch`` reads it."""
+        uri = uri or self._upload(scans)
+        return ScanSource(
+            hdfs_uri=uri,
+            link_name=_link_name(urlparse(uri).path, batch),
+            robot=scans.robot if uri.endswith(".bag") else "",
+            count=len(scans),
+            first_stamp=scans[0].stamp,
+            last_stamp=scans[-1].stamp,
+            name=scans.robot,
+        )
+
+    def _upload_base_map(self, base_map: OccupancyMap) -> str:
+        with tempfile.TemporaryDirectory(prefix="davinci-base-map-") as folder:
+            path = Path(folder) / "base_map.npz"
+            np.savez(
+                path,
+                data=base_map.data,
+                resolution=base_map.resolution,
+                origin=np.asarray(base_map.origin),
             )
-        return self._source
+            return self._upload_file(path)
 
     def _upload(self, scans: ScanStream) -> str:
         local = Path(scans.source)

@@ -1,8 +1,11 @@
 """Submit one FastSLAM pass as a MapReduce job with ``pydoop submit`` and collect its result.
 
+A team build is one such job too: the map tasks of every robot batch, each reading its batch's
+scan log, and the team reduce, which reads them all (and the base map it refines).
+
 HDFS layout of a run (under the store root, /davinci)::
 
-    inputs/<sha16>/<file>             the scan log, uploaded once per content
+    inputs/<sha16>/<file>             a scan log (or a base map), uploaded once per content
     jobs/<run>/pass-<p>/input.txt     one base64 map task record per line
     jobs/<run>/pass-<p>/output/       the reducer's output (committed only if the job succeeds)
 """
@@ -41,6 +44,21 @@ class ScanSource:
     count: int
     first_stamp: float
     last_stamp: float
+    name: str = ""
+    """The batch's robot name in a team build (a CARMEN log names no robot)."""
+
+
+@dataclass(frozen=True)
+class TeamReduce:
+    """What a team job's reducer reads besides the islands: its settings and the base map."""
+
+    config: dict[str, Any]
+    """TeamConfig.to_dict()."""
+    base_map_uri: str | None = None
+    """hdfs:// URI of the base map (an ``.npz`` of occupancy data, resolution, origin)."""
+
+
+BASE_MAP_LINK = "base_map.npz"
 
 
 @dataclass
@@ -61,7 +79,11 @@ class PassResult:
 
 
 def job_properties(
-    source: ScanSource, task_count: int, faults: str, map_attempts: int | None
+    sources: list[ScanSource],
+    task_count: int,
+    faults: str,
+    map_attempts: int | None,
+    team: TeamReduce | None = None,
 ) -> dict[str, str]:
     properties = {
         "mapreduce.input.lineinputformat.linespermap": "1",
@@ -69,20 +91,39 @@ def job_properties(
         # A pass of a large log on one island can run for hours with no output until its end.
         "mapreduce.task.timeout": "0",
         "mapreduce.job.running.map.limit": str(task_count),
-        "davinci.scans.file": source.link_name,
-        "davinci.scans.robot": source.robot,
-        "davinci.scans.count": str(source.count),
-        "davinci.scans.first": repr(source.first_stamp),
-        "davinci.scans.last": repr(source.last_stamp),
+        "davinci.scans.batches": str(len(sources)),
         "davinci.fault.crash_islands": faults,
     }
+    for batch, source in enumerate(sources):
+        properties.update(
+            {
+                f"davinci.scans.{batch}.file": source.link_name,
+                f"davinci.scans.{batch}.robot": source.robot,
+                f"davinci.scans.{batch}.name": source.name,
+                f"davinci.scans.{batch}.count": str(source.count),
+                f"davinci.scans.{batch}.first": repr(source.first_stamp),
+                f"davinci.scans.{batch}.last": repr(source.last_stamp),
+            }
+        )
+    if team is not None:
+        properties["davinci.reduce"] = "team"
+        properties["davinci.team.config"] = json.dumps(team.config, separators=(",", ":"))
+        properties["davinci.base_map.file"] = BASE_MAP_LINK if team.base_map_uri else ""
     if map_attempts is not None:
         properties["mapreduce.map.maxattempts"] = str(map_attempts)
     return properties
 
 
+def cache_files(sources: list[ScanSource], team: TeamReduce | None = None) -> list[str]:
+    """``URI#link`` of every file the tasks read: each batch's scan log, the base map."""
+    files = [f"{source.hdfs_uri}#{source.link_name}" for source in sources]
+    if team is not None and team.base_map_uri:
+        files.append(f"{team.base_map_uri}#{BASE_MAP_LINK}")
+    return files
+
+
 def submit_command(
-    job_name: str, input_path: str, output_path: str, source: ScanSource, properties: dict
+    job_name: str, input_path: str, output_path: str, cache: list[str], properties: dict
 ) -> list[str]:
     command = [
         str(Path(sys.executable).with_name("pydoop")),
@@ -97,11 +138,11 @@ def submit_command(
         "1",
         "--job-name",
         job_name,
-        "--cache-file",
-        f"{source.hdfs_uri}#{source.link_name}",
         "--log-level",
         "INFO",
     ]
+    for entry in cache:
+        command += ["--cache-file", entry]
     for name, value in properties.items():
         command += ["-D", f"{name}={value}"]
     return [*command, JOB_MODULE, input_path, output_path]
@@ -125,12 +166,14 @@ def run_pass_job(
     area: HdfsArea,
     work_key: str,
     tasks: list[bytes],
-    source: ScanSource,
+    sources: list[ScanSource],
     faults: str = "",
     map_attempts: int | None = None,
     job_name: str = "davinci-fastslam",
+    team: TeamReduce | None = None,
 ) -> PassResult:
-    """Run one pass's map tasks and reduce on YARN; the job's files stay under ``work_key``."""
+    """Run one pass's map tasks and reduce on YARN (``sources``: the scan log of each batch;
+    ``team``: run the team reduce); the job's files stay under ``work_key``."""
     lines = b"".join(base64.b64encode(task) + b"\n" for task in tasks)
     area.write_atomic(f"{work_key}/input.txt", lines)
     log_path = cluster.log_dir / "jobs" / f"{work_key.replace('/', '_')}.log"
@@ -139,8 +182,8 @@ def run_pass_job(
         job_name,
         area.path(f"{work_key}/input.txt"),
         area.path(f"{work_key}/output"),
-        source,
-        job_properties(source, len(tasks), faults, map_attempts),
+        cache_files(sources, team),
+        job_properties(sources, len(tasks), faults, map_attempts, team),
     )
     env = cluster.client_env()
     env["HADOOP_ROOT_LOGGER"] = "INFO,console"  # the job client's counters and application id

@@ -8,12 +8,19 @@ CARMEN reader. Map output goes through the shuffle (pickled by pydoop) to a sing
 runs :func:`davinci.slam.mapreduce.run_reduce` and writes the ``reduction`` record (base64) to
 the job's output in HDFS. Each map also reports when it ran, for the benchmark's overheads.
 
-Job configuration (``-D``) read here:
+A team build is one job too: each map task reads its own batch's log (task meta ``batch``) and
+the reducer runs :func:`davinci.team.mapreduce.run_team_reduce` over all batches.
 
-- ``davinci.scans.file``: name of the localized scan log in the task's working directory
-- ``davinci.scans.robot``: robot whose scans to read from a bag ("" for CARMEN logs)
-- ``davinci.scans.count``, ``davinci.scans.first``, ``davinci.scans.last``: how many scans the
-  run plans for, and the stamps of the first and last, checked so a task never maps other data
+Job configuration (``-D``) read here, for each batch B (0 for a single robot's run):
+
+- ``davinci.scans.batches``: how many batches (scan logs) the job reads
+- ``davinci.scans.B.file``: name of the localized scan log in the task's working directory
+- ``davinci.scans.B.robot``: robot whose scans to read from a bag ("" for CARMEN logs)
+- ``davinci.scans.B.name``: the batch's robot name in the team (a CARMEN log names none)
+- ``davinci.scans.B.count``, ``davinci.scans.B.first``, ``davinci.scans.B.last``: how many scans
+  the run plans for, and the stamps of the first and last, checked so a task never maps other data
+- ``davinci.reduce``: ``team`` for the team reduce, with ``davinci.team.config`` (JSON) and
+  ``davinci.base_map.file`` (the localized base map, "" for none)
 - ``davinci.fault.crash_islands``: comma-separated island indices whose first attempt exits
   abruptly (fault injection: YARN must retry them)
 """
@@ -27,12 +34,16 @@ import socket
 import time
 from typing import Any
 
+import numpy as np
 import pydoop.mapreduce.api as api
 import pydoop.mapreduce.pipes as pipes
 
 from davinci.io import ScanStream, open_scan_stream
+from davinci.maps import OccupancyMap
 from davinci.slam.mapreduce import run_map_task, run_reduce
 from davinci.slam.records import decode_record
+from davinci.team.config import TeamConfig
+from davinci.team.mapreduce import run_team_reduce
 
 ISLAND_KEY = "island"
 TIMING_KEY = "timing"
@@ -53,18 +64,31 @@ def crash_if_injected(conf: Any, island_index: int) -> None:
         os._exit(CRASH_EXIT_CODE)
 
 
-def load_scans(conf: Any) -> ScanStream:
-    """The localized scan log, cut to the planned scans and checked against the planned stamps."""
-    name = conf.get("davinci.scans.file")
-    stream = open_scan_stream(name, robot=conf.get("davinci.scans.robot", "") or None)
-    count = int(conf.get("davinci.scans.count"))
+def load_scans(conf: Any, batch: int = 0) -> ScanStream:
+    """Batch ``batch``'s localized scan log, cut to the planned scans and checked against the
+    planned stamps."""
+    key = f"davinci.scans.{batch}."
+    name = conf.get(key + "file")
+    robot = conf.get(key + "robot", "") or None
+    stream = open_scan_stream(name, robot=robot)
+    count = int(conf.get(key + "count"))
     if len(stream) < count:
         raise ValueError(f"{name}: {len(stream)} scans, the run planned {count}")
     stream = stream[:count]
-    first, last = float(conf.get("davinci.scans.first")), float(conf.get("davinci.scans.last"))
+    first, last = float(conf.get(key + "first")), float(conf.get(key + "last"))
     if abs(stream[0].stamp - first) > 1e-6 or abs(stream[-1].stamp - last) > 1e-6:
         raise ValueError(f"{name}: scans are not the ones the run planned (stamps differ)")
+    stream.robot = conf.get(key + "name", "") or stream.robot
     return stream
+
+
+def load_base_map(conf: Any) -> OccupancyMap | None:
+    """The localized base map a team job refines, if any."""
+    name = conf.get("davinci.base_map.file", "")
+    if not name:
+        return None
+    with np.load(name, allow_pickle=False) as saved:
+        return OccupancyMap(saved["data"], float(saved["resolution"]), tuple(saved["origin"]))
 
 
 class IslandMapper(api.Mapper):
@@ -72,7 +96,7 @@ class IslandMapper(api.Mapper):
 
     def __init__(self, context: Any) -> None:
         super().__init__(context)
-        self.scans: ScanStream | None = None
+        self.scans: dict[int, ScanStream] = {}
 
     def map(self, context: Any) -> None:
         started = time.time()
@@ -80,15 +104,16 @@ class IslandMapper(api.Mapper):
         task = base64.b64decode(context.value)
         meta, _ = decode_record(task, "map_task")
         crash_if_injected(conf, meta["island_index"])
-        if self.scans is None:
-            self.scans = load_scans(conf)
+        batch = meta.get("batch", 0)
+        if batch not in self.scans:
+            self.scans[batch] = load_scans(conf, batch)
         done = context.get_counter("DAvinCi", "SCANS_FILTERED")
 
         def progress(count: int) -> None:
             context.increment_counter(done, count)
             context.progress()  # pydoop talks to the Java side at most once a second
 
-        island = run_map_task(task, self.scans, progress)
+        island = run_map_task(task, self.scans[batch], progress)
         context.emit(ISLAND_KEY, island)
         timing = {
             "island": meta["island_index"],
@@ -105,7 +130,16 @@ class PassReducer(api.Reducer):
 
     def reduce(self, context: Any) -> None:
         if context.key == ISLAND_KEY:
-            reduction = run_reduce(list(context.values))
+            conf = context.job_conf
+            if conf.get("davinci.reduce", "") == "team":
+                batches = int(conf.get("davinci.scans.batches"))
+                streams = [load_scans(conf, batch) for batch in range(batches)]
+                team = TeamConfig.from_dict(json.loads(conf.get("davinci.team.config")))
+                reduction = run_team_reduce(
+                    list(context.values), streams, team, load_base_map(conf)
+                )
+            else:
+                reduction = run_reduce(list(context.values))
             context.emit(REDUCTION_KEY, base64.b64encode(reduction).decode("ascii"))
         elif context.key == TIMING_KEY:
             context.emit(TIMING_KEY, json.dumps([json.loads(value) for value in context.values]))
