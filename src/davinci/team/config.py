@@ -41,6 +41,9 @@ class TeamConfig:
     link_distance: float = 3.0
     """Metres: a cross-robot constraint links a submap to the nearest pose of a placed robot
     within this distance (a submap farther from all of them is tied to the base map if any)."""
+    refinement_rounds: int = 2
+    """Constraints and optimisation repeated this often, each round matching the submaps near the
+    poses the last one optimised (a closer start finds more, and more precise, constraints)."""
     odometry_sigma_xy: tuple[float, float] = (0.01, 0.02)
     odometry_sigma_theta: tuple[float, float] = (math.radians(0.25), 0.02)
     """Standard deviation of a batch's own scan-to-scan motion (from its FastSLAM path) as
@@ -50,7 +53,8 @@ class TeamConfig:
     """Smallest standard deviation (m, rad) given to a submap match, whatever its covariance."""
 
     def __post_init__(self) -> None:
-        for name in ("submap_scans", "search_stride", "constraint_stride", "max_points"):
+        names = ("submap_scans", "search_stride", "constraint_stride", "max_points")
+        for name in (*names, "refinement_rounds"):
             if getattr(self, name) < 1:
                 raise ValueError(f"team {name} must be >= 1, got {getattr(self, name)}")
         if self.min_agreeing < 1 or self.max_global_queries < 1:

@@ -116,6 +116,45 @@ def _placement_error(batch: Batch, best_score: float, config: TeamConfig, agains
     )
 
 
+def _constraints(
+    batches: Sequence[Batch],
+    poses: Sequence[np.ndarray],
+    slam_config: SlamConfig,
+    config: TeamConfig,
+    base: OccupancyMap | None,
+    entries: list[dict[str, Any]],
+) -> list:
+    """Every batch's submaps matched, near ``poses``, into the map of all the other batches
+    (and the base map); the counts go into ``entries``."""
+    constraints = []
+    for index, batch in enumerate(batches):
+        others = [other for other in range(len(batches)) if other != index]
+        if not others and base is None:
+            continue
+        occupancy = render(
+            [batches[o] for o in others], [poses[o] for o in others], slam_config, base
+        )
+        submaps = [
+            submap_at(batch.stream, batch.path, centre, config)
+            for centre in submap_centres(len(batch.stream), config.constraint_stride, config)
+        ]
+        found = cross_constraints(
+            GlobalMatcher(occupancy),
+            index,
+            submaps,
+            poses[index],
+            [(o, poses[o]) for o in others],
+            base is not None,
+            config,
+        )
+        entries[index]["constraints"] = len(found)
+        entries[index]["constraint_mean_score"] = (
+            float(np.mean([c.score for c in found])) if found else None
+        )
+        constraints += found
+    return constraints
+
+
 def fuse_batches(
     batches: Sequence[Batch],
     slam_config: SlamConfig,
@@ -181,41 +220,17 @@ def fuse_batches(
     predicted = [
         compose(transform, batch.path) for transform, batch in zip(transforms, batches, strict=True)
     ]
-    constraints = []
-    for index, batch in enumerate(batches):
-        others = [other for other in range(count) if other != index]
-        if not others and base is None:
-            continue
-        occupancy = render(
-            [batches[o] for o in others], [predicted[o] for o in others], slam_config, base
-        )
-        matcher = GlobalMatcher(occupancy)
-        submaps = [
-            submap_at(batch.stream, batch.path, centre, config)
-            for centre in submap_centres(len(batch.stream), config.constraint_stride, config)
-        ]
-        found = cross_constraints(
-            matcher,
-            index,
-            submaps,
-            predicted[index],
-            [(o, predicted[o]) for o in others],
-            base is not None,
+    poses = predicted
+    for _ in range(config.refinement_rounds):
+        constraints = _constraints(batches, poses, slam_config, config, base, entries)
+        poses = optimise_poses(
+            [batch.path for batch in batches],
+            poses,
+            constraints,
             config,
+            anchor=None if base is not None else 0,
         )
-        entries[index]["constraints"] = len(found)
-        entries[index]["constraint_mean_score"] = (
-            float(np.mean([c.score for c in found])) if found else None
-        )
-        constraints += found
     constrained_seconds = time.perf_counter() - began
-    poses = optimise_poses(
-        [batch.path for batch in batches],
-        predicted,
-        constraints,
-        config,
-        anchor=None if base is not None else 0,
-    )
     for entry, before, after in zip(entries, predicted, poses, strict=True):
         shift = np.hypot(*(after[:, :2] - before[:, :2]).T)
         entry["refinement_shift_m"] = {"mean": float(shift.mean()), "max": float(shift.max())}
@@ -230,8 +245,8 @@ def fuse_batches(
         "team_config": config.to_dict(),
         "seconds": {
             "placement": placed_seconds,
-            "constraints": constrained_seconds - placed_seconds,
-            "optimise_and_render": time.perf_counter() - began - constrained_seconds,
+            "refinement": constrained_seconds - placed_seconds,
+            "render": time.perf_counter() - began - constrained_seconds,
         },
     }
     return TeamMap(poses, occupancy, report)
