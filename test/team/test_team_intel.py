@@ -17,8 +17,8 @@ from davinci.maps import read_map_server
 from davinci.pipeline.outputs import occupancy_map, write_outputs, write_team_outputs
 from davinci.pipeline.single import run_mapping
 from davinci.pipeline.team import TeamResult, run_team_mapping
-from davinci.slam.known_poses import map_with_known_poses
 from davinci.slam.grid import GridGeometry
+from davinci.slam.known_poses import map_with_known_poses
 from davinci.team.split import split_stream
 
 TRANSLATION_TARGET, ROTATION_TARGET = 0.035, 0.6
