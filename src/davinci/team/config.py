@@ -41,7 +41,7 @@ class TeamConfig:
     link_distance: float = 3.0
     """Metres: a cross-robot constraint links a submap to the nearest pose of a placed robot
     within this distance (a submap farther from all of them is tied to the base map if any)."""
-    refinement_rounds: int = 2
+    refinement_rounds: int = 3
     """Constraints and optimisation repeated this often, each round matching the submaps near the
     poses the last one optimised (a closer start finds more, and more precise, constraints)."""
     odometry_sigma_xy: tuple[float, float] = (0.01, 0.02)
