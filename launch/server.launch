@@ -16,6 +16,8 @@
   <arg name="passes" default="1"/>
   <arg name="resolution" default="0.05" doc="map resolution, m/cell"/>
   <arg name="odometry_noise" default="" doc="motion model variances alpha1..alpha4 (Probabilistic Robotics Table 5.6), e.g. '0.01 0.0025 0.0025 0.01'; empty: the engine's default"/>
+  <arg name="robot_radius" default="0.2" doc="footprint radius (m) global plans inflate obstacles by"/>
+  <arg name="robot_radii" default="" doc="per-robot footprint radii overriding robot_radius, e.g. 'roomba1:0.17,rovio1:0.15'"/>
   <arg name="split_duration" default="60" doc="seconds per recorded bag"/>
   <arg name="split_size_mb" default="256"/>
   <arg name="idle_close" default="10" doc="close an open bag idle this many seconds"/>
@@ -41,6 +43,8 @@
     <param name="passes" value="$(arg passes)"/>
     <param name="resolution" value="$(arg resolution)"/>
     <param name="odometry_noise" value="$(arg odometry_noise)"/>
+    <param name="robot_radius" value="$(arg robot_radius)"/>
+    <param name="robot_radii" value="$(arg robot_radii)"/>
   </node>
 
   <node pkg="davinci" type="data_collector" name="data_collector" output="screen" respawn="true">

@@ -11,8 +11,8 @@ from typing import Any
 
 import genpy
 import numpy as np
-from geometry_msgs.msg import Point, Pose, Quaternion
-from nav_msgs.msg import MapMetaData, OccupancyGrid
+from geometry_msgs.msg import Point, Pose, PoseStamped, Quaternion
+from nav_msgs.msg import MapMetaData, OccupancyGrid, Path
 from std_msgs.msg import Header
 
 from davinci.maps import OccupancyMap
@@ -57,6 +57,31 @@ def occupancy_map(grid: OccupancyGrid) -> OccupancyMap:
     data = np.asarray(grid.data, dtype=np.int8).reshape(info.height, info.width)
     origin = (info.origin.position.x, info.origin.position.y, yaw_of(info.origin.orientation))
     return OccupancyMap(data, info.resolution, origin)
+
+
+def path_message(
+    points: np.ndarray, final_yaw: float, stamp: float, frame_id: str = "map"
+) -> Path:
+    """nav_msgs/Path through (N, 2) points, each pose facing the next one, the last ``final_yaw``
+    (the goal's heading, as navfn keeps it)."""
+    header = Header(stamp=ros_time(stamp), frame_id=frame_id)
+    points = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+    steps = np.diff(points, axis=0)
+    yaws = [*np.arctan2(steps[:, 1], steps[:, 0]), final_yaw] if len(points) else []
+    return Path(
+        header=header,
+        poses=[
+            PoseStamped(header=header, pose=pose_from_xy_yaw(float(x), float(y), float(yaw)))
+            for (x, y), yaw in zip(points, yaws, strict=True)
+        ],
+    )
+
+
+def path_points(path: Path) -> np.ndarray:
+    """(N, 2) x, y of a nav_msgs/Path's poses."""
+    return np.array(
+        [(pose.pose.position.x, pose.pose.position.y) for pose in path.poses], dtype=np.float64
+    ).reshape(-1, 2)
 
 
 def fill_message(message: Any, values: dict[str, Any]) -> Any:

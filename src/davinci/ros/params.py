@@ -30,6 +30,23 @@ def float_list(value: str | list | float, count: int, name: str) -> tuple[float,
     return numbers
 
 
+def named_floats(value: str | dict, name: str) -> dict[str, float]:
+    """``robot1:0.17,robot2:0.2`` (a launch arg) or a YAML mapping, as names -> numbers."""
+    if isinstance(value, dict):
+        pairs = [(str(key), item) for key, item in value.items()]
+    else:
+        pairs = []
+        for entry in value.replace(",", " ").split():
+            key, colon, item = entry.partition(":")
+            if not (colon and key):
+                raise ValueError(f"~{name}: expected NAME:NUMBER entries, got {entry!r}")
+            pairs.append((key, item))
+    try:
+        return {key: float(item) for key, item in pairs}
+    except (TypeError, ValueError):
+        raise ValueError(f"~{name}: expected NAME:NUMBER entries, got {value!r}") from None
+
+
 def open_store_from_params(state_dir: Path):
     """The store named by ``~store`` (local | hdfs), at ``~store_root`` or ``~hdfs_uri``."""
     kind = rospy.get_param("~store", "local")

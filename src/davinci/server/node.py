@@ -1,8 +1,9 @@
 """The ``davinci_server`` ROS node: the server's services and topics over rospy.
 
 Services: ``/davinci/build_map``, ``/davinci/job_status``, ``/davinci/get_map_section``,
-``/davinci/list_maps``, ``/davinci/list_bags`` and the standard ``/davinci/static_map``
-(nav_msgs/GetMap, so map_server clients work unchanged). Topics: ``/davinci/jobs`` (JobStatus on
+``/davinci/list_maps``, ``/davinci/list_bags``, the standard ``/davinci/static_map``
+(nav_msgs/GetMap, so map_server clients work unchanged), and ``/davinci/make_plan`` /
+``/davinci/make_plans`` (global plans, davinci.server.planning_node). Topics: ``/davinci/jobs`` (JobStatus on
 every change), latched ``/davinci/map`` and ``/davinci/map_metadata`` (the latest map),
 latched ``/davinci/map_updated`` (MapInfo of each new version).
 
@@ -27,6 +28,7 @@ from davinci.server.building import build_map_files
 from davinci.server.core import DavinciServer, MapDefaults, RequestError, ServerConfig
 from davinci.server.jobs import STATES, Job
 from davinci.server.maps import MapVersion
+from davinci.server.planning_node import PlanningServices, planning_config_from_params
 from davinci.srv import (
     BuildMap,
     BuildMapResponse,
@@ -123,6 +125,7 @@ class ServerNode:
         rospy.Service("/davinci/list_maps", ListMaps, self.list_maps)
         rospy.Service("/davinci/list_bags", ListBags, self.list_bags)
         rospy.Service("/davinci/static_map", GetMap, self.static_map)
+        PlanningServices(self.server, planning_config_from_params())
         if self.server.config.rebuild_after_s > 0:
             rospy.Timer(rospy.Duration(min(10.0, self.server.config.rebuild_after_s)), self._tick)
         rospy.on_shutdown(self.server.shutdown)
