@@ -9,6 +9,7 @@ and every pair dijkstra cannot connect (or whose end is blocked) must be refused
 
 from __future__ import annotations
 
+import itertools
 import math
 import statistics
 import tempfile
@@ -68,11 +69,15 @@ def collision_free(costmap: Costmap, blocked: np.ndarray, points: np.ndarray) ->
     """Every point every 1/10 cell along the polyline lies in a free cell."""
     step = costmap.resolution / 10
     samples = [points[:1]]
-    for a, b in zip(points[:-1], points[1:], strict=True):
+    for a, b in itertools.pairwise(points):
         count = max(1, math.ceil(float(np.hypot(*(b - a))) / step))
         samples.append(a + (np.arange(1, count + 1)[:, None] / count) * (b - a))
     cells = costmap.cells_of(np.concatenate(samples))
-    inside = (cells >= 0).all(axis=1) & (cells[:, 0] < blocked.shape[1]) & (cells[:, 1] < blocked.shape[0])
+    inside = (
+        (cells >= 0).all(axis=1)
+        & (cells[:, 0] < blocked.shape[1])
+        & (cells[:, 1] < blocked.shape[0])
+    )
     return bool(inside.all() and not blocked[cells[:, 1], cells[:, 0]].any())
 
 
@@ -99,7 +104,9 @@ class Checked:
 
     @property
     def correct(self) -> bool:
-        return not (self.collisions or self.too_long or self.wrongly_refused or self.wrongly_planned)
+        return not (
+            self.collisions or self.too_long or self.wrongly_refused or self.wrongly_planned
+        )
 
 
 def check_pairs(costmap: Costmap, pairs: np.ndarray) -> Checked:
@@ -180,6 +187,6 @@ Targets: {TARGETS}.
 | longer than dijkstra + 2 % | {checked.too_long} (worst ratio {checked.worst_ratio:.3f}) |
 | wrongly refused / wrongly planned | {checked.wrongly_refused} / {checked.wrongly_planned} |
 | planning time median / p99 | {median:.1f} ms / {p99:.1f} ms |
-| scipy.sparse.csgraph.dijkstra per query (median of 20) | {library_ms:.0f} ms ({library_ms / max(median, 1e-9):.0f} x the A* median) |
+| scipy.sparse.csgraph.dijkstra per query (median of 20) | {library_ms:.0f} ms |
 | {BATCH} plans in one MakePlans request (server node, ROS) | {batch_s:.2f} s |
 """

@@ -29,13 +29,17 @@ def map_at_poses(log: str | Path, poses_path: str | Path, resolution: float = 0.
     stream = read_carmen_stream(log)
     poses = read_trajectory(poses_path)
     if len(poses) != len(stream):
-        raise ValueError(f"{poses_path} has {len(poses)} poses for the {len(stream)} scans of {log}")
+        raise ValueError(
+            f"{poses_path} has {len(poses)} poses for the {len(stream)} scans of {log}"
+        )
     config = SlamConfig()
     laser_poses = laser_poses_of(poses[:, 1:4], stream.laser_offset)
     cap = config.range_cap
     # The grid spans the returns (beams without one clear space up to the cap, clipped to it).
     ends = [
-        beam_endpoints(pose[None], scan.ranges, scan.angles)[scan.ranges < min(cap, stream.max_range)]
+        beam_endpoints(pose[None], scan.ranges, scan.angles)[
+            scan.ranges < min(cap, stream.max_range)
+        ]
         for pose, scan in zip(laser_poses, stream, strict=True)
     ]
     points = np.concatenate([*ends, laser_poses[:, :2]])
@@ -63,7 +67,9 @@ def map_at_poses(log: str | Path, poses_path: str | Path, resolution: float = 0.
             cells,
         )
     log_odds = maps.dense(0, geometry)[:, :, LOG_ODDS].astype(np.float64) / LOG_ODDS_SCALE
-    return OccupancyMap.from_log_odds(log_odds, resolution, (geometry.origin_x, geometry.origin_y, 0.0))
+    return OccupancyMap.from_log_odds(
+        log_odds, resolution, (geometry.origin_x, geometry.origin_y, 0.0)
+    )
 
 
 def cached_map_at_poses(

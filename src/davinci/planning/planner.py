@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import ndimage
 
-from davinci.planning.costmap import Costmap
+from davinci.planning.costmap import INSCRIBED, Costmap
 from davinci.planning.search import astar, step_weights
 from davinci.planning.smoothing import densify, polyline_length, shortcut
 from davinci.planning.snapping import nearest_free_cell
@@ -64,7 +64,9 @@ def _regions(costmap: Costmap, allow_unknown: bool) -> np.ndarray:
 
 
 def _weights(costmap: Costmap, cost_weight: float) -> np.ndarray:
-    return costmap.derived(("weights", cost_weight), lambda: step_weights(costmap.cost, cost_weight))
+    return costmap.derived(
+        ("weights", cost_weight), lambda: step_weights(costmap.cost, cost_weight)
+    )
 
 
 def _point(value: tuple[float, float], what: str) -> np.ndarray:
@@ -143,7 +145,7 @@ def make_plan(
 
 def _blocked_reason(costmap: Costmap, cell: np.ndarray, what: str) -> str:
     centre = costmap.centres_of(cell[None])[0]
-    if costmap.cost[cell[1], cell[0]] >= 253:
+    if costmap.cost[cell[1], cell[0]] >= INSCRIBED:
         return (
             f"the {what} {_describe(centre)} is in collision: within {costmap.radius:.2f} m "
             "(the robot's radius) of an obstacle"

@@ -4,9 +4,10 @@ Moving between neighbouring cells costs the step length (1 or sqrt 2 cells) time
 ``1 + cost_weight * cost / 252`` of the cell entered, so paths keep clear of walls where room
 allows (navfn/global_planner add the cell cost the same way). The octile distance is an admissible
 heuristic for that cost, so the path found is optimal. A diagonal step needs both cells beside it
-free, so consecutive path cells always see each other (davinci.planning.smoothing). Compiled with numba: on the 0.05 m Intel
-map it answers in a few milliseconds where scipy.sparse.csgraph.dijkstra, which cannot stop at the
-goal or use a heuristic, spends hundreds (davinci.bench.planning measures both).
+free, so consecutive path cells always see each other (davinci.planning.smoothing). Compiled
+with numba, it stops at the goal and expands few cells; scipy.sparse.csgraph.dijkstra, which
+cannot stop at the goal or use a heuristic, sweeps the whole free space per query
+(davinci.bench.planning measures both).
 """
 
 from __future__ import annotations

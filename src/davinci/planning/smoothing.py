@@ -8,6 +8,7 @@ through a cell corner both side cells must be free, so no shortcut clips an obst
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
@@ -18,8 +19,8 @@ from numba import njit
 def segment_is_clear(blocked, x0: float, y0: float, x1: float, y1: float) -> bool:
     """Whether the segment between continuous grid points (col, row) touches only free cells."""
     height, width = blocked.shape
-    col, row = int(math.floor(x0)), int(math.floor(y0))
-    end_col, end_row = int(math.floor(x1)), int(math.floor(y1))
+    col, row = math.floor(x0), math.floor(y0)
+    end_col, end_row = math.floor(x1), math.floor(y1)
     dx, dy = x1 - x0, y1 - y0
     step_col = 1 if dx > 0 else -1
     step_row = 1 if dy > 0 else -1
@@ -88,7 +89,7 @@ def densify(points: np.ndarray, spacing: float) -> np.ndarray:
     if len(points) < 2:
         return points
     pieces = [points[:1]]
-    for start, end in zip(points[:-1], points[1:], strict=True):
+    for start, end in itertools.pairwise(points):
         steps = max(1, math.ceil(float(np.hypot(*(end - start))) / spacing))
         fractions = np.arange(1, steps + 1)[:, None] / steps
         pieces.append(start + fractions * (end - start))

@@ -59,9 +59,7 @@ def occupancy_map(grid: OccupancyGrid) -> OccupancyMap:
     return OccupancyMap(data, info.resolution, origin)
 
 
-def path_message(
-    points: np.ndarray, final_yaw: float, stamp: float, frame_id: str = "map"
-) -> Path:
+def path_message(points: np.ndarray, final_yaw: float, stamp: float, frame_id: str = "map") -> Path:
     """nav_msgs/Path through (N, 2) points, each pose facing the next one, the last ``final_yaw``
     (the goal's heading, as navfn keeps it)."""
     header = Header(stamp=ros_time(stamp), frame_id=frame_id)

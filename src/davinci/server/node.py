@@ -3,9 +3,9 @@
 Services: ``/davinci/build_map``, ``/davinci/job_status``, ``/davinci/get_map_section``,
 ``/davinci/list_maps``, ``/davinci/list_bags``, the standard ``/davinci/static_map``
 (nav_msgs/GetMap, so map_server clients work unchanged), and ``/davinci/make_plan`` /
-``/davinci/make_plans`` (global plans, davinci.server.planning_node). Topics: ``/davinci/jobs`` (JobStatus on
-every change), latched ``/davinci/map`` and ``/davinci/map_metadata`` (the latest map),
-latched ``/davinci/map_updated`` (MapInfo of each new version).
+``/davinci/make_plans`` (global plans, davinci.server.planning_node). Topics: ``/davinci/jobs``
+(JobStatus on every change), latched ``/davinci/map`` and ``/davinci/map_metadata`` (the latest
+map), latched ``/davinci/map_updated`` (MapInfo of each new version).
 
 A bad request gets ``success: false`` and a message saying why; the node never dies of one.
 """
