@@ -171,7 +171,7 @@ def run() -> str:
     checked = check_pairs(costmap, pairs)
     median, p99 = 1000 * percentile(checked.seconds, 50), 1000 * percentile(checked.seconds, 99)
     library_ms = library_search_ms(costmap, pairs[:20])
-    batch_s = batch_seconds(occ_map, BATCH)
+    first_s, batch_s, batch_planned = batch_seconds(occ_map, random_pairs(occ_map, BATCH, seed=2))
     refused = ", ".join(f"{reason} {count}" for reason, count in sorted(checked.refused.items()))
     return f"""## Global planning (Intel map, 0.05 m)
 
@@ -188,5 +188,5 @@ Targets: {TARGETS}.
 | wrongly refused / wrongly planned | {checked.wrongly_refused} / {checked.wrongly_planned} |
 | planning time median / p99 | {median:.1f} ms / {p99:.1f} ms |
 | scipy.sparse.csgraph.dijkstra per query (median of 20) | {library_ms:.0f} ms |
-| {BATCH} plans in one MakePlans request (server node, ROS) | {batch_s:.2f} s |
+| {BATCH} plans in one /davinci/make_plans call (roslaunch server) | {batch_s:.2f} s ({batch_planned} planned; first call with inflation {first_s:.2f} s) |
 """
