@@ -20,6 +20,7 @@ from tornado.ioloop import IOLoop
 from davinci.gateway.auth import Unauthenticated, authenticate
 from davinci.gateway.context import GatewayContext
 from davinci.gateway.map_formats import CONTENT_TYPES, encode_map
+from davinci.gateway import plan_requests
 from davinci.gateway.message_conversion import (
     ConversionError,
     binary_to_message,
@@ -429,6 +430,41 @@ class MapBuildHandler(MessageBodyHandler):
             record = await self.blocking(self.context.store.get, bag_id)
             if record is None or not self.principal.may_act_for(record.robot):
                 raise ApiError(404, f"no bag with id {bag_id!r}")
+
+
+class MapPlanHandler(MessageBodyHandler):
+    """``POST /api/v1/maps/{name}/plan``: one global plan, or a batch for a team (JSON, see
+    davinci.gateway.plan_requests). Planning changes nothing: the read scope suffices, and a
+    token restricted to some robots may plan only for them."""
+
+    def required_scope(self) -> str:
+        return READ
+
+    async def post(self, name: str) -> None:
+        self.complete_body()
+        name = self.name_argument("map", name)
+        body = self.json_body()
+        batch = plan_requests.is_batch(body)
+        try:
+            fields = (plan_requests.batch_request if batch else plan_requests.single_request)(
+                body, name
+            )
+        except plan_requests.PlanRequestError as error:
+            raise ApiError(400, str(error)) from None
+        for robot in fields.get("robots", [fields.get("robot", "")]):
+            if robot:
+                self.check_robot(robot)
+        service = "/davinci/make_plans" if batch else "/davinci/make_plan"
+        bridge = self.context.bridge
+        service_class = await self.blocking(bridge.service_class, service)
+        response = await self.blocking(bridge.call, service, service_class._request_class(**fields))
+        if not response.success:
+            reason = getattr(response, "reason", "bad_request")
+            status = plan_requests.STATUS_OF_REASON.get(reason, 422)
+            self.write_json({"error": response.message, "status": status, "reason": reason}, status)
+            return
+        answer = plan_requests.batch_answer if batch else plan_requests.single_answer
+        self.write_json(answer(response, name))
 
 
 class JobsHandler(ApiHandler):

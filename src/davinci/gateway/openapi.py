@@ -13,6 +13,7 @@ ERROR_STATUSES = {
     "403": "The token lacks the scope or robot",
     "404": "No such resource",
     "429": "Rate limit exceeded (see Retry-After)",
+    "422": "No plan: the reason says why (start_in_collision, goal_unreachable, ...)",
     "503": "The ROS service or the store is unavailable",
 }
 
@@ -54,6 +55,7 @@ TIME = {
     "description": "seconds since the epoch (0 = unbounded)",
 }
 ROS_MESSAGE = {"type": "object", "description": "a ROS message in rosbridge JSON"}
+POINT = {"type": "array", "items": {"type": "number"}, "minItems": 2, "maxItems": 3}
 MAP_QUERY = [
     _query(
         "version",
@@ -110,6 +112,41 @@ SCHEMAS: dict[str, Any] = {
             "message": {"type": "string"},
             "map_name": {"type": "string"},
             "map_version": {"type": "integer"},
+        },
+    },
+    "PlanRequest": {
+        "type": "object",
+        "description": "one plan (start and goal) or a batch (plans); points in map-frame metres",
+        "properties": {
+            "start": POINT,
+            "goal": POINT,
+            "tolerance": {"type": "number", "minimum": 0, "maximum": 100},
+            "robot": NAME,
+            "radius": {"type": "number", "minimum": 0, "maximum": 5},
+            "allow_unknown": {"type": "boolean"},
+            "version": {"type": "integer", "minimum": 0, "maximum": 4294967295},
+            "plans": {
+                "type": "array",
+                "minItems": 1,
+                "maxItems": 200,
+                "items": {
+                    "type": "object",
+                    "required": ["start", "goal"],
+                    "properties": {"robot": NAME, "start": POINT, "goal": POINT},
+                },
+            },
+        },
+    },
+    "Plan": {
+        "type": "object",
+        "description": "a plan ([[x, y, yaw], ...] in path), or with plans: one answer each",
+        "properties": {
+            "map": {"type": "string"},
+            "version": {"type": "integer"},
+            "frame_id": {"type": "string"},
+            "length": {"type": "number"},
+            "path": {"type": "array", "items": {"type": "array", "items": {"type": "number"}}},
+            "plans": {"type": "array", "items": {"type": "object"}},
         },
     },
     "BuildRequest": {
@@ -282,6 +319,19 @@ def openapi_document(services: dict[str, str], topics: tuple[str, ...]) -> dict[
                         }
                     },
                     "404",
+                    "503",
+                ),
+            }
+        },
+        f"{API_PREFIX}/maps/{{name}}/plan": {
+            "post": {
+                "summary": "Global plan(s) on a map for a robot's footprint (read scope)",
+                "parameters": [_path("name", NAME)],
+                "requestBody": {"required": True, **_json(_ref("PlanRequest"))},
+                "responses": _responses(
+                    {"200": {"description": "planned", **_json(_ref("Plan"))}},
+                    "404",
+                    "422",
                     "503",
                 ),
             }

@@ -99,7 +99,7 @@ class PlanningServices:
                 allow_unknown=request.allow_unknown,
             )
         except PlanningError as error:
-            return MakePlansResponse(success=False, message=str(error))
+            return MakePlansResponse(success=False, message=str(error), reason=error.reason)
         except Exception as error:  # report, log, keep serving
             rospy.logerr(f"make_plans failed: {traceback.format_exc()}")
             return MakePlansResponse(success=False, message=f"internal error: {error}")

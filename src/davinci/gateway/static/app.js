@@ -86,9 +86,57 @@ async function showMaps() {
     link.href = `${API}/maps/${encodeURIComponent(info.name)}.zip?version=${info.version}`;
     link.textContent = " (map_server zip)";
     caption.append(link);
-    figure.append(image, caption);
+    const frame = document.createElement("div");
+    frame.className = "map-frame";
+    frame.append(image, planOverlay(info));
+    figure.append(frame, caption);
     container.append(figure);
   }
+}
+
+// Two clicks on a map: the first sets the start, the second the goal; the plan is drawn between.
+const SVG = "http://www.w3.org/2000/svg";
+
+function svgElement(name, attributes) {
+  const element = document.createElementNS(SVG, name);
+  for (const [key, value] of Object.entries(attributes)) element.setAttribute(key, value);
+  return element;
+}
+
+function planOverlay(info) {
+  // One image pixel per cell, north up: pixel (u, v) is map point (x0 + u r, y0 + (h - v) r).
+  const r = info.resolution, x0 = info.origin.position.x, y0 = info.origin.position.y;
+  const toPixel = ([x, y]) => [(x - x0) / r, info.height - (y - y0) / r];
+  const overlay = svgElement("svg", { class: "plan", viewBox: `0 0 ${info.width} ${info.height}` });
+  let start = null;
+  overlay.addEventListener("click", async (event) => {
+    const box = overlay.getBoundingClientRect();
+    const u = (event.clientX - box.left) * info.width / box.width;
+    const v = (event.clientY - box.top) * info.height / box.height;
+    const point = [x0 + u * r, y0 + (info.height - v) * r];
+    const figure = overlay.closest("figure");
+    if (start === null) {
+      start = point;
+      overlay.replaceChildren(svgElement("circle", { cx: u, cy: v, r: 4, class: "start" }));
+      figure.dataset.planStatus = "start";
+      return;
+    }
+    const body = JSON.stringify({ start, goal: point, version: info.version });
+    start = null;
+    overlay.append(svgElement("rect", { x: u - 4, y: v - 4, width: 8, height: 8, class: "goal" }));
+    try {
+      const plan = await api(`/maps/${encodeURIComponent(info.name)}/plan`, {
+        method: "POST", body, headers: { ...WRITE_HEADERS, "Content-Type": "application/json" },
+      });
+      const points = plan.path.map((pose) => toPixel(pose).join(",")).join(" ");
+      overlay.append(svgElement("polyline", { points, class: "path" }));
+      figure.dataset.planPoints = plan.path.length;
+      figure.dataset.planStatus = `${plan.length.toFixed(2)} m`;
+    } catch (error) {
+      figure.dataset.planStatus = `no plan: ${error.message}`;
+    }
+  });
+  return overlay;
 }
 
 async function upload(event) {
