@@ -65,5 +65,6 @@ def test_make_plans_answers_a_batch_of_100(intel_server) -> None:
     print(f"100 plans in one make_plans call: {seconds:.2f} s")
     assert response.success and len(response.plans) == 100
     assert 0 < sum(response.planned) < 100
-    for planned, reason, path in zip(response.planned, response.reasons, response.plans, strict=True):
+    answers = zip(response.planned, response.reasons, response.plans, strict=True)
+    for planned, reason, path in answers:
         assert planned == (reason == "") == bool(path.poses)

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import itertools
 import math
-import statistics
 import tempfile
 import time
 from dataclasses import dataclass, field
@@ -101,6 +100,7 @@ class Checked:
     wrongly_planned: int = 0
     worst_ratio: float = 0.0
     seconds: list[float] = field(default_factory=list)
+    planned_seconds: list[float] = field(default_factory=list)
 
     @property
     def correct(self) -> bool:
@@ -134,6 +134,7 @@ def check_pairs(costmap: Costmap, pairs: np.ndarray) -> Checked:
             checked.wrongly_refused += math.isfinite(shortest)
             continue
         checked.planned += 1
+        checked.planned_seconds.append(checked.seconds[-1])
         checked.wrongly_planned += not math.isfinite(shortest)
         checked.collisions += not collision_free(costmap, blocked, plan.points)
         slack = LENGTH_TOLERANCE * shortest + math.sqrt(2) * costmap.resolution
@@ -147,17 +148,19 @@ def percentile(values: list[float], q: float) -> float:
     return float(np.percentile(np.asarray(values), q))
 
 
-def library_search_ms(costmap: Costmap, pairs: np.ndarray) -> float:
-    """Median ms of scipy.sparse.csgraph.dijkstra answering a plan (the graph built once)."""
+def library_search_ms(costmap: Costmap, pairs: np.ndarray, count: int = 50) -> list[float]:
+    """Milliseconds of scipy.sparse.csgraph.dijkstra answering a query from each of the first
+    ``count`` free starts of ``pairs`` (the graph built once, predecessors kept for the path)."""
     blocked = costmap.blocked(False)
     graph, width = grid_graph(blocked), blocked.shape[1]
+    starts = costmap.cells_of(pairs[:, 0])
+    free = starts[~blocked[starts[:, 1], starts[:, 0]]][:count]
     times = []
-    for start, _ in pairs:
-        sc, sr = costmap.cells_of(start[None])[0]
+    for sc, sr in free:
         began = time.perf_counter()
         dijkstra(graph, indices=sr * width + sc, return_predecessors=True)
-        times.append(time.perf_counter() - began)
-    return 1000 * statistics.median(times)
+        times.append(1000 * (time.perf_counter() - began))
+    return times
 
 
 def run() -> str:
@@ -168,25 +171,50 @@ def run() -> str:
     costmap = inflate(occ_map, RADIUS)
     inflate_ms = 1000 * (time.perf_counter() - began)
     pairs = random_pairs(occ_map, PAIRS, seed=0)
+    check_pairs(costmap, pairs[:3])  # compile the numba kernels outside the timings
     checked = check_pairs(costmap, pairs)
-    median, p99 = 1000 * percentile(checked.seconds, 50), 1000 * percentile(checked.seconds, 99)
-    library_ms = library_search_ms(costmap, pairs[:20])
+    all_ms = [1000 * seconds for seconds in checked.seconds]
+    planned_ms = [1000 * seconds for seconds in checked.planned_seconds]
+    library_ms = library_search_ms(costmap, pairs)
     first_s, batch_s, batch_planned = batch_seconds(occ_map, random_pairs(occ_map, BATCH, seed=2))
     refused = ", ".join(f"{reason} {count}" for reason, count in sorted(checked.refused.items()))
+    rows = [
+        ("costmap inflation (one distance transform)", f"{inflate_ms:.0f} ms"),
+        ("plans made / refused", f"{checked.planned} / {len(pairs) - checked.planned} ({refused})"),
+        ("paths entering an inflated cell", f"{checked.collisions}"),
+        (
+            "paths longer than dijkstra + 2 % (+ one cell)",
+            f"{checked.too_long} (worst length / dijkstra {checked.worst_ratio:.3f})",
+        ),
+        (
+            "wrongly refused / wrongly planned",
+            f"{checked.wrongly_refused} / {checked.wrongly_planned}",
+        ),
+        (
+            "time per request, median / p99 (all)",
+            f"{percentile(all_ms, 50):.1f} / {percentile(all_ms, 99):.1f} ms",
+        ),
+        (
+            "time per plan made, median / p99",
+            f"{percentile(planned_ms, 50):.1f} / {percentile(planned_ms, 99):.1f} ms",
+        ),
+        (
+            "scipy.sparse.csgraph.dijkstra, one query from a free start, median / p99 (50)",
+            f"{percentile(library_ms, 50):.1f} / {percentile(library_ms, 99):.1f} ms",
+        ),
+        (
+            f"{BATCH} plans in one /davinci/make_plans call",
+            f"{batch_s:.2f} s ({batch_planned} planned; first call, inflating: {first_s:.2f} s)",
+        ),
+    ]
+    table = "\n".join(f"| {name} | {value} |" for name, value in rows)
     return f"""## Global planning (Intel map, 0.05 m)
 
-`davinci.bench.planning`: {PAIRS} random start/goal pairs over the known cells of the Intel map
-({occ_map.width} x {occ_map.height} cells, made from the reference poses), robot radius {RADIUS} m.
-Targets: {TARGETS}.
+`davinci.bench.planning`: {PAIRS} random start/goal pairs over the free cells of the Intel map
+({occ_map.width} x {occ_map.height} cells, mapped at the reference poses), robot radius {RADIUS} m;
+the batch goes to the server started with roslaunch, over ROS. Targets: {TARGETS}.
 
 | measure | value |
 |---|---|
-| costmap inflation (distance transform) | {inflate_ms:.0f} ms |
-| plans made / refused | {checked.planned} / {sum(checked.refused.values())} ({refused}) |
-| collisions in the inflated map | {checked.collisions} |
-| longer than dijkstra + 2 % | {checked.too_long} (worst ratio {checked.worst_ratio:.3f}) |
-| wrongly refused / wrongly planned | {checked.wrongly_refused} / {checked.wrongly_planned} |
-| planning time median / p99 | {median:.1f} ms / {p99:.1f} ms |
-| scipy.sparse.csgraph.dijkstra per query (median of 20) | {library_ms:.0f} ms |
-| {BATCH} plans in one /davinci/make_plans call (roslaunch server) | {batch_s:.2f} s ({batch_planned} planned; first call with inflation {first_s:.2f} s) |
+{table}
 """

@@ -17,10 +17,10 @@ import tornado.web
 from nav_msgs.msg import OccupancyGrid
 from tornado.ioloop import IOLoop
 
+from davinci.gateway import plan_requests
 from davinci.gateway.auth import Unauthenticated, authenticate
 from davinci.gateway.context import GatewayContext
 from davinci.gateway.map_formats import CONTENT_TYPES, encode_map
-from davinci.gateway import plan_requests
 from davinci.gateway.message_conversion import (
     ConversionError,
     binary_to_message,
