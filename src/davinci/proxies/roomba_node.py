@@ -5,12 +5,15 @@ The link is any serial device pyserial opens: a USB cable, a Bluetooth RFCOMM po
 its sensors, turns ``/<robot>/cmd_vel`` into Drive (137) or Drive Direct (145) commands, and
 publishes ``/<robot>/odom`` with ``/tf``, ``/<robot>/sensors`` (davinci/RoombaSensors) and
 ``/<robot>/battery`` (sensor_msgs/BatteryState). A watchdog stops the motors when cmd_vel goes
-stale; a lost link is reopened every ``~reconnect_period`` seconds until it is back.
+stale; a lost link is reopened every ``~reconnect_period`` seconds until it is back. A
+nav_msgs/Path on ``/<robot>/plan`` is driven by pure pursuit on the robot's odometry
+(davinci.proxies.path_following), stopping on a bump, a cliff, a wheel drop or a lost link.
 
 Private parameters: ~robot (roomba1), ~port (/dev/ttyUSB0), ~baud (115200; a Create uses 57600),
 ~mode (safe|full), ~drive (drive|drive_direct), ~odometry (encoders|distance_angle),
 ~watchdog_timeout (0.5 s), ~reconnect_period (1.0 s), ~stream_timeout (1.0 s),
-~status_rate (5 Hz, for sensors and battery).
+~status_rate (5 Hz, for sensors and battery), ~initial_pose ("x y yaw": the map pose where
+odometry starts, for following plans), ~follow_speed (0.3 m/s).
 """
 
 from __future__ import annotations
@@ -37,6 +40,8 @@ from davinci.proxies.oi_drive import (
     drive_direct_command,
     stop_command,
 )
+from davinci.proxies.path_following import PathFollowing, initial_pose_param
+from davinci.proxies.pure_pursuit import PursuitSettings
 
 STATUS_PACKETS = [
     oi.BUMPS_WHEEL_DROPS,
@@ -56,6 +61,14 @@ ODOMETRY_PACKETS = {
     "distance_angle": [oi.DISTANCE, oi.ANGLE],
 }
 READ_TIMEOUT_S = 0.05
+BUMP_BITS = ("right bump", "left bump", "right wheel drop", "left wheel drop")
+"""Bits 0..3 of packet 7 (Bumps and Wheel Drops)."""
+CLIFF_PACKETS = {
+    oi.CLIFF_LEFT: "left cliff",
+    oi.CLIFF_FRONT_LEFT: "front left cliff",
+    oi.CLIFF_FRONT_RIGHT: "front right cliff",
+    oi.CLIFF_RIGHT: "right cliff",
+}
 
 
 @dataclass(frozen=True)
@@ -70,6 +83,8 @@ class RoombaSettings:
     reconnect_period: float = 1.0
     stream_timeout: float = 1.0
     status_rate: float = 5.0
+    initial_pose: str = "0 0 0"
+    follow_speed: float = 0.3
 
     @classmethod
     def from_params(cls) -> RoombaSettings:
@@ -81,6 +96,8 @@ class RoombaSettings:
             }
         )
         encode_mode(settings.mode)  # fails early, naming the bad value
+        initial_pose_param(settings.initial_pose)
+        PursuitSettings(speed=settings.follow_speed)
         for name, value, allowed in (
             ("drive", settings.drive, ("drive", "drive_direct")),
             ("odometry", settings.odometry, tuple(ODOMETRY_PACKETS)),
@@ -117,6 +134,11 @@ class RoombaProxy:
         rospy.Subscriber(
             ros_messages.topic(robot, "cmd_vel"), Twist, self._on_cmd_vel, queue_size=1
         )
+        self._following = PathFollowing(
+            robot,
+            initial_pose_param(settings.initial_pose),
+            PursuitSettings(speed=settings.follow_speed),
+        )
         rospy.Timer(rospy.Duration(0.05), self._watchdog)
 
     # --- link -----------------------------------------------------------------------------
@@ -135,6 +157,7 @@ class RoombaProxy:
                     error,
                     self.settings.reconnect_period,
                 )
+                self._stop_following(f"serial link {self.settings.port} lost")
                 self._drop_link()
         self._drop_link(stop_motors=True)
 
@@ -215,6 +238,7 @@ class RoombaProxy:
             )
             self._connected_at = now
             self._last_frame_time = None
+            self._stop_following("the robot stopped streaming its sensors")
             self._start_stream()
 
     # --- sensors --------------------------------------------------------------------------
@@ -245,11 +269,31 @@ class RoombaProxy:
                 ros_messages.roomba_sensors_message(robot, stamp, values, self._parser.bad_frames)
             )
             self._battery_pub.publish(ros_messages.roomba_battery_message(robot, stamp, values))
+        self._follow_plan(values)
+
+    def _follow_plan(self, values: dict[int, int]) -> None:
+        pose = (self._odometry.x, self._odometry.y, self._odometry.theta)
+        danger = hazard(values)
+        if danger:
+            self._stop_following(danger, pose)
+            return
+        command = self._following.update(pose)
+        if command is not None:
+            self._drive(*command)
+
+    def _stop_following(self, reason: str, pose: tuple[float, float, float] | None = None) -> None:
+        if self._following.stop(reason, pose):
+            self._motors_on = False
+            self._write(stop_command(self.settings.drive == "drive_direct"))
 
     # --- commands -------------------------------------------------------------------------
     def _on_cmd_vel(self, twist: Twist) -> None:
+        self._following.stop("a cmd_vel arrived: the operator took over")
+        self._drive(twist.linear.x, twist.angular.z)
+
+    def _drive(self, linear: float, angular: float) -> None:
         encode = drive_direct_command if self.settings.drive == "drive_direct" else drive_command
-        command = encode(twist.linear.x, twist.angular.z)
+        command = encode(linear, angular)
         self._last_command_time = time.monotonic()
         self._motors_on = any(command[1:])
         if self._motors_on and self._oi_mode == RoombaSensors.MODE_PASSIVE:
@@ -274,6 +318,14 @@ class RoombaProxy:
                 f"roomba {self.settings.robot}: no cmd_vel for {stale_for:.2f} s; stopping motors"
             )
             self._write(stop_command(self.settings.drive == "drive_direct"))
+
+
+def hazard(values: dict[int, int]) -> str:
+    """What in a sensor frame makes driving on unsafe (a bump, a wheel drop, a cliff), or ""."""
+    bits = values[oi.BUMPS_WHEEL_DROPS]
+    found = [name for bit, name in enumerate(BUMP_BITS) if bits & (1 << bit)]
+    found += [name for packet, name in CLIFF_PACKETS.items() if values[packet]]
+    return " and ".join(found) + " detected" if found else ""
 
 
 def main() -> int:
