@@ -36,6 +36,9 @@ _PRIMITIVES = {
     DriveCode.ROTATE_LEFT_20_DEGREES: (0.0, 0.0, 1.0),
     DriveCode.ROTATE_RIGHT_20_DEGREES: (0.0, 0.0, -1.0),
 }
+# GetReport "flags" bits (Rovio API specification): home position, obstacle seen by the front IR
+# sensor, IR detector on.
+FLAG_HOME, FLAG_OBSTACLE, FLAG_IR_ON = 0x1, 0x2, 0x4
 HEAD_POSITIONS = {DriveCode.HEAD_UP: 204, DriveCode.HEAD_DOWN: 135, DriveCode.HEAD_MIDDLE: 170}
 
 
@@ -57,6 +60,8 @@ class RovioSimulation:
     battery: int = 120
     charging: int = 0
     head_position: int = 135
+    obstacle: bool = False
+    """Something in front of the IR sensor (tests raise it as a bump)."""
     _velocity: tuple[float, float, float] = (0.0, 0.0, 0.0)
     _moving_until: float = 0.0
     _time: float | None = None
@@ -119,7 +124,7 @@ class RovioSimulation:
             "resistance": 0,
             "sm": 15,
             "pp": 0,
-            "flags": "0005",
+            "flags": f"{FLAG_HOME | FLAG_IR_ON | (FLAG_OBSTACLE if self.obstacle else 0):04X}",
             "brightness": 6,
             "resolution": 1,
             "video_compression": 1,

@@ -102,10 +102,9 @@ class PurePursuit:
         cos, sin = math.cos(pose[2]), math.sin(pose[2])
         x, y = cos * dx + sin * dy, -sin * dx + cos * dy  # the target in the robot frame
         heading_error = math.atan2(y, x)
-        if abs(heading_error) > s.turn_in_place:
-            return Steering(
-                0.0, math.copysign(s.max_angular, heading_error), False, progress, remaining
-            )
+        if abs(heading_error) > s.turn_in_place:  # proportional, so that it does not overshoot
+            turn = min(s.max_angular, max(0.3, 2.0 * abs(heading_error)))
+            return Steering(0.0, math.copysign(turn, heading_error), False, progress, remaining)
         distance_sq = max(x * x + y * y, 1e-12)
         speed = (
             s.speed if to_goal >= s.slow_down else max(s.min_speed, s.speed * to_goal / s.slow_down)

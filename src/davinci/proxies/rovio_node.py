@@ -7,12 +7,15 @@ Three loops, each with its own HTTP requests so a slow camera never delays drivi
   ``/tf``, ``/<robot>/northstar`` (davinci/RovioNorthStar) and ``/<robot>/battery``;
 - camera: ``/Jpeg/CamImg<n>.jpg`` at ~camera_rate -> ``/<robot>/camera/image/compressed``.
 An unreachable robot is logged once when it goes away and once when it is back; the loops keep
-retrying every ~reconnect_period seconds.
+retrying every ~reconnect_period seconds. A nav_msgs/Path on ``/<robot>/plan`` is driven by pure
+pursuit on the wheel odometry, rotating on the spot and then driving forward (the Rovio drives one
+primitive at a time), stopping when the IR sensor sees an obstacle or the robot is unreachable.
 
 Private parameters: ~robot (rovio1), ~host, ~port (80), ~user, ~password, ~timeout (2 s),
 ~drive_rate (5 Hz), ~report_rate (5 Hz), ~camera_rate (5 Hz, 0 disables), ~watchdog_timeout
 (0.5 s), ~reconnect_period (1 s), ~max_linear (0.3 m/s at speed 1), ~max_angular (1.5 rad/s),
-~ticks_per_metre, ~wheel_radius (m), ~northstar_units_per_metre (1000).
+~ticks_per_metre, ~wheel_radius (m), ~northstar_units_per_metre (1000), ~initial_pose
+("x y yaw": the map pose where odometry starts), ~follow_speed (0.25 m/s).
 """
 
 from __future__ import annotations
@@ -36,6 +39,8 @@ from davinci.proxies.omni_odometry import (
     DEFAULT_WHEEL_RADIUS_M,
     OmniOdometry,
 )
+from davinci.proxies.path_following import PathFollowing, initial_pose_param
+from davinci.proxies.pure_pursuit import PursuitSettings
 from davinci.proxies.rovio_client import RovioClient, RovioUnreachable
 from davinci.proxies.rovio_protocol import (
     DriveCode,
@@ -45,6 +50,8 @@ from davinci.proxies.rovio_protocol import (
 )
 
 STOP = ManualDrive(DriveCode.STOP, 10)
+TURN_BEFORE_DRIVING = 0.15
+"""Radians of heading error past which the Rovio rotates before it drives on (it cannot arc)."""
 
 
 @dataclass(frozen=True)
@@ -65,6 +72,8 @@ class RovioSettings:
     ticks_per_metre: float = DEFAULT_TICKS_PER_METRE
     wheel_radius: float = DEFAULT_WHEEL_RADIUS_M
     northstar_units_per_metre: float = 1000.0
+    initial_pose: str = "0 0 0"
+    follow_speed: float = 0.25
 
     @classmethod
     def from_params(cls) -> RovioSettings:
@@ -73,7 +82,17 @@ class RovioSettings:
         for name in cls.__dataclass_fields__:
             default = getattr(defaults, name)
             values[name] = type(default)(rospy.get_param(f"~{name}", default))
-        return cls(**values)
+        settings = cls(**values)
+        initial_pose_param(settings.initial_pose)
+        settings.pursuit()
+        return settings
+
+    def pursuit(self) -> PursuitSettings:
+        return PursuitSettings(
+            speed=self.follow_speed,
+            max_angular=self.max_angular,
+            turn_in_place=TURN_BEFORE_DRIVING,
+        )
 
 
 class _LinkState:
@@ -135,6 +154,7 @@ class RovioProxy:
         rospy.Subscriber(
             ros_messages.topic(s.robot, "cmd_vel"), Twist, self._on_cmd_vel, queue_size=1
         )
+        self._following = PathFollowing(s.robot, initial_pose_param(s.initial_pose), s.pursuit())
 
     def spin(self) -> None:
         loops = [
@@ -166,16 +186,19 @@ class RovioProxy:
                     self._link.succeeded()
             except RovioUnreachable as error:
                 self._link.failed(error, self.settings.reconnect_period)
+                self._stop_following(f"the robot is unreachable ({error})")
             except RovioProtocolError as error:
                 rospy.logwarn_throttle(5.0, f"rovio {self.settings.robot}: {error}")
             wait = self.settings.reconnect_period if not self._link.up else period
             time.sleep(max(0.0, wait - (time.monotonic() - started)))
 
     def _on_cmd_vel(self, twist: Twist) -> None:
+        self._following.stop("a cmd_vel arrived: the operator took over")
+        self._set_velocity(twist.linear.x, twist.linear.y, twist.angular.z)
+
+    def _set_velocity(self, forward: float, leftward: float, yaw_rate: float) -> None:
         s = self.settings
-        command = twist_to_manual_drive(
-            twist.linear.x, twist.linear.y, twist.angular.z, s.max_linear, s.max_angular
-        )
+        command = twist_to_manual_drive(forward, leftward, yaw_rate, s.max_linear, s.max_angular)
         with self._command_lock:
             self._command, self._command_time = command, time.monotonic()
             self._stop_sent = False
@@ -215,7 +238,22 @@ class RovioProxy:
             )
         )
         self._battery_pub.publish(ros_messages.rovio_battery_message(robot, stamp, report))
+        self._follow_plan(report.obstacle, (odom.x, odom.y, odom.theta))
         return True
+
+    def _follow_plan(self, obstacle: bool, pose: tuple[float, float, float]) -> None:
+        if obstacle:
+            self._stop_following("the IR sensor detected an obstacle", pose)
+            return
+        command = self._following.update(pose)
+        if command is not None:
+            self._set_velocity(command[0], 0.0, command[1])
+
+    def _stop_following(self, reason: str, pose: tuple[float, float, float] | None = None) -> None:
+        if self._following.stop(reason, pose):
+            with self._command_lock:
+                self._command, self._command_time = STOP, time.monotonic()
+                self._stop_sent = False
 
     def _camera_once(self) -> bool:
         self._frame_number += 1

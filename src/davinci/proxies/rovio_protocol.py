@@ -23,6 +23,9 @@ FASTEST_SPEED, SLOWEST_SPEED = 1, 10
 BATTERY_OFF, BATTERY_FULL = 100, 127
 CHARGING = 80  # GetReport charging: 0..79 not charging, 80 charging
 
+OBSTACLE_DETECTED = 0x02
+"""GetReport flags bit: the front IR sensor sees an obstacle (Rovio API 1.2, GetReport)."""
+
 
 class DriveCode(IntEnum):
     STOP = 0
@@ -129,6 +132,14 @@ class RovioReport:
     battery: int
     charging: bool
     fields: dict[str, str] = field(default_factory=dict)
+
+    @property
+    def obstacle(self) -> bool:
+        """The front IR sensor sees an obstacle (bit 2 of ``flags``, a hex field)."""
+        try:
+            return bool(int(self.fields.get("flags", "0"), 16) & OBSTACLE_DETECTED)
+        except ValueError:
+            raise RovioProtocolError(f"GetReport: bad flags {self.fields['flags']!r}") from None
 
     @property
     def battery_fraction(self) -> float:
