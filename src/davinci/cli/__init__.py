@@ -13,6 +13,7 @@ COMMANDS = [
     "import_cmd",
     "info_cmd",
     "map_cmd",
+    "plan_cmd",
     "eval_cmd",
     "simulate_cmd",
     "token_cmd",
