@@ -2,7 +2,7 @@
 
 import pytest
 
-from davinci.ros.params import float_list
+from davinci.ros.params import float_list, named_floats
 
 
 @pytest.mark.parametrize(
@@ -28,3 +28,18 @@ def test_a_wrong_list_names_the_parameter(value, message):
     with pytest.raises(ValueError) as caught:
         float_list(value, 4, "odometry_noise")
     assert str(caught.value) == message
+
+
+@pytest.mark.parametrize(
+    "value",
+    ["roomba1:0.17,rovio1:0.15", "roomba1:0.17 rovio1:0.15", {"roomba1": 0.17, "rovio1": 0.15}],
+)
+def test_per_robot_radii_from_a_launch_arg_or_a_yaml_mapping(value):
+    assert named_floats(value, "robot_radii") == {"roomba1": 0.17, "rovio1": 0.15}
+    assert named_floats("", "robot_radii") == {}
+
+
+@pytest.mark.parametrize("value", ["roomba1=0.17", "roomba1:wide", ":0.2"])
+def test_bad_radii_name_the_parameter(value):
+    with pytest.raises(ValueError, match=r"~robot_radii: expected NAME:NUMBER"):
+        named_floats(value, "robot_radii")

@@ -40,8 +40,17 @@ def test_make_plan_answers_a_path_in_the_map_frame(intel_server) -> None:
     assert answer.length == pytest.approx(np.hypot(*np.diff(points, axis=0).T).sum(), rel=1e-6)
     q = answer.plan.poses[-1].pose.orientation
     assert 2 * np.arctan2(q.z, q.w) == pytest.approx(1.0, abs=1e-6)
-    bigger = make_plan(start=pose_stamped(*START), goal=pose_stamped(*GOAL), radius=0.6)
-    assert not bigger.success or bigger.length >= answer.length - 0.05
+    # ~robot_radii (robot1:0.2,wide:0.45) sets a robot's footprint; a request's radius overrides it.
+    wide = make_plan(start=pose_stamped(*START), goal=pose_stamped(*GOAL), robot="wide")
+    override = make_plan(
+        start=pose_stamped(*START), goal=pose_stamped(*GOAL), robot="robot1", radius=0.45
+    )
+    assert (wide.success, wide.length, wide.reason) == (
+        override.success,
+        override.length,
+        override.reason,
+    )
+    assert (wide.success, wide.length) != (answer.success, answer.length)
 
 
 @pytest.mark.parametrize(

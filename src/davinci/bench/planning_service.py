@@ -42,7 +42,7 @@ def served(occ_map: OccupancyMap, name: str = "intel") -> Iterator[ServerLaunch]
         if "ROS_MASTER_URI" not in os.environ:
             os.environ["ROS_MASTER_URI"] = f"http://127.0.0.1:{free_port()}/"
         server = ServerLaunch(
-            {"state_dir": state, "default_map": name, "robot_radii": "robot1:0.2"},
+            {"state_dir": state, "default_map": name, "robot_radii": "robot1:0.2,wide:0.45"},
             Path(state) / "launch.log",
         )
         try:
