@@ -13,7 +13,7 @@ from davinci.bench.planning_service import call_batch, pose_stamped, served
 from davinci.bench.reference_map import cached_map_at_poses
 from davinci.maps import read_map_server
 from davinci.ros.convert import path_points
-from davinci.srv import MakePlan
+from davinci.srv import MakePlan, MakePlans
 
 START, GOAL = (12.7, -8.5), (3.5, -20.8)
 
@@ -77,3 +77,11 @@ def test_make_plans_answers_a_batch_of_100(intel_server) -> None:
     answers = zip(response.planned, response.reasons, response.plans, strict=True)
     for planned, reason, path in answers:
         assert planned == (reason == "") == bool(path.poses)
+
+
+def test_make_plans_refuses_unpaired_starts_and_goals(intel_server) -> None:
+    response = rospy.ServiceProxy("/davinci/make_plans", MakePlans)(
+        starts=[pose_stamped(*START)] * 2, goals=[pose_stamped(*GOAL)]
+    )
+    assert not response.success and response.reason == "bad_request"
+    assert "must pair up" in response.message

@@ -8,8 +8,10 @@ many (robot, start, goal) triples on one map version at once. Footprints: ``~rob
 
 from __future__ import annotations
 
+import functools
 import time
 import traceback
+from collections.abc import Callable
 
 import rospy
 
@@ -44,31 +46,46 @@ def _path(plan: Plan, goal) -> object:
     return path_message(plan.points, yaw_of(goal.pose.orientation), time.time())
 
 
+def refusals_answered(response_type: type) -> Callable:
+    """Turn PlanningError into ``success: false`` with its message and reason (and any other
+    failure into an internal error, logged): the node never dies of a request."""
+
+    def wrap(handler: Callable) -> Callable:
+        @functools.wraps(handler)
+        def serve(self, request):
+            try:
+                return handler(self, request)
+            except PlanningError as error:
+                return response_type(success=False, message=str(error), reason=error.reason)
+            except Exception as error:  # report, log, keep serving
+                rospy.logerr(f"{handler.__name__} failed: {traceback.format_exc()}")
+                return response_type(success=False, message=f"internal error: {error}")
+
+        return serve
+
+    return wrap
+
+
 class PlanningServices:
     def __init__(self, server: DavinciServer, config: PlanningConfig) -> None:
         self.service = PlanningService(server, config)
         rospy.Service("/davinci/make_plan", MakePlan, self.make_plan)
         rospy.Service("/davinci/make_plans", MakePlans, self.make_plans)
 
+    @refusals_answered(MakePlanResponse)
     def make_plan(self, request) -> MakePlanResponse:
-        try:
-            version, plan = self.service.plan(
-                request.map_name,
-                request.version,
-                PlanRequest(
-                    _xy(request.start, "start"),
-                    _xy(request.goal, "goal"),
-                    request.robot,
-                    request.radius,
-                ),
-                tolerance=request.tolerance,
-                allow_unknown=request.allow_unknown,
-            )
-        except PlanningError as error:
-            return MakePlanResponse(success=False, message=str(error), reason=error.reason)
-        except Exception as error:  # report, log, keep serving
-            rospy.logerr(f"make_plan failed: {traceback.format_exc()}")
-            return MakePlanResponse(success=False, message=f"internal error: {error}")
+        version, plan = self.service.plan(
+            request.map_name,
+            request.version,
+            PlanRequest(
+                _xy(request.start, "start"),
+                _xy(request.goal, "goal"),
+                request.robot,
+                request.radius,
+            ),
+            tolerance=request.tolerance,
+            allow_unknown=request.allow_unknown,
+        )
         return MakePlanResponse(
             plan=_path(plan, request.goal),
             success=True,
@@ -77,32 +94,27 @@ class PlanningServices:
             length=plan.length,
         )
 
+    @refusals_answered(MakePlansResponse)
     def make_plans(self, request) -> MakePlansResponse:
-        try:
-            count = len(request.starts)
-            if len(request.goals) != count or len(request.robots) not in (0, count):
-                raise PlanningError(
-                    BAD_REQUEST,
-                    f"{count} starts, {len(request.goals)} goals and {len(request.robots)} "
-                    "robots: starts and goals (and robots, if given) must pair up",
-                )
-            robots = request.robots or [""] * count
-            triples = [
-                PlanRequest(_xy(start, "start"), _xy(goal, "goal"), robot)
-                for robot, start, goal in zip(robots, request.starts, request.goals, strict=True)
-            ]
-            version, answers = self.service.plan_many(
-                request.map_name,
-                request.version,
-                triples,
-                tolerance=request.tolerance,
-                allow_unknown=request.allow_unknown,
+        count = len(request.starts)
+        if len(request.goals) != count or len(request.robots) not in (0, count):
+            raise PlanningError(
+                BAD_REQUEST,
+                f"{count} starts, {len(request.goals)} goals and {len(request.robots)} "
+                "robots: starts and goals (and robots, if given) must pair up",
             )
-        except PlanningError as error:
-            return MakePlansResponse(success=False, message=str(error), reason=error.reason)
-        except Exception as error:  # report, log, keep serving
-            rospy.logerr(f"make_plans failed: {traceback.format_exc()}")
-            return MakePlansResponse(success=False, message=f"internal error: {error}")
+        robots = request.robots or [""] * count
+        triples = [
+            PlanRequest(_xy(start, "start"), _xy(goal, "goal"), robot)
+            for robot, start, goal in zip(robots, request.starts, request.goals, strict=True)
+        ]
+        version, answers = self.service.plan_many(
+            request.map_name,
+            request.version,
+            triples,
+            tolerance=request.tolerance,
+            allow_unknown=request.allow_unknown,
+        )
         response = MakePlansResponse(success=True, version=version.version)
         for answer, goal in zip(answers, request.goals, strict=True):
             planned = isinstance(answer, Plan)
