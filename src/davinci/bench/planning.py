@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import itertools
 import math
+import os
+import statistics
 import tempfile
 import time
 from dataclasses import dataclass, field
@@ -177,6 +179,7 @@ def run() -> str:
     planned_ms = [1000 * seconds for seconds in checked.planned_seconds]
     library_ms = library_search_ms(costmap, pairs)
     first_s, batch_s, batch_planned = batch_seconds(occ_map, random_pairs(occ_map, BATCH, seed=2))
+    load = os.getloadavg()[0]
     refused = ", ".join(f"{reason} {count}" for reason, count in sorted(checked.refused.items()))
     rows = [
         ("costmap inflation (one distance transform)", f"{inflate_ms:.0f} ms"),
@@ -203,9 +206,11 @@ def run() -> str:
             f"{percentile(library_ms, 50):.1f} / {percentile(library_ms, 99):.1f} ms",
         ),
         (
-            f"{BATCH} plans in one /davinci/make_plans call",
-            f"{batch_s:.2f} s ({batch_planned} planned; first call, inflating: {first_s:.2f} s)",
+            f"{BATCH} plans in one /davinci/make_plans call, median / best of {len(batch_s)}",
+            f"{statistics.median(batch_s):.2f} / {min(batch_s):.2f} s ({batch_planned} planned; "
+            f"first call, inflating: {first_s:.2f} s)",
         ),
+        ("machine load average (1 min) at the end, on 2 cores", f"{load:.1f}"),
     ]
     table = "\n".join(f"| {name} | {value} |" for name, value in rows)
     return f"""## Global planning (Intel map, 0.05 m)

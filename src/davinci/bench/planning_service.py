@@ -64,12 +64,14 @@ def call_batch(pairs: np.ndarray, map_name: str = "intel"):
     return response, time.perf_counter() - began
 
 
-def batch_seconds(occ_map: OccupancyMap, pairs: np.ndarray) -> tuple[float, float, int]:
-    """Seconds of a first and a second batch call (the first inflates the costmap) and the
+def batch_seconds(
+    occ_map: OccupancyMap, pairs: np.ndarray, repeats: int = 5
+) -> tuple[float, list[float], int]:
+    """Seconds of a first batch call (it inflates the costmap), of ``repeats`` more, and the
     number planned."""
     with served(occ_map):
         if not rospy.core.is_initialized():
             rospy.init_node("planning_bench", anonymous=True, disable_signals=True)
         _, first = call_batch(pairs)
-        response, second = call_batch(pairs)
-    return first, second, sum(response.planned)
+        timed = [call_batch(pairs) for _ in range(repeats)]
+    return first, [seconds for _, seconds in timed], sum(timed[-1][0].planned)

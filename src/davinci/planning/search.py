@@ -31,7 +31,7 @@ def _octile(row: int, col: int, goal_row: int, goal_col: int) -> float:
     return max(dr, dc) + (SQRT2 - 1.0) * min(dr, dc)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)  # plans of a batch search on several cores at once
 def _astar(blocked, weights, start, goal, neighbours):
     height, width = blocked.shape
     g = np.full(height * width, np.inf)

@@ -15,7 +15,7 @@ import numpy as np
 from numba import njit
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def segment_is_clear(blocked, x0: float, y0: float, x1: float, y1: float) -> bool:
     """Whether the segment between continuous grid points (col, row) touches only free cells."""
     height, width = blocked.shape
@@ -51,7 +51,7 @@ def segment_is_clear(blocked, x0: float, y0: float, x1: float, y1: float) -> boo
     return False
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _shortcut(blocked, points):
     keep = np.zeros(points.shape[0], dtype=np.bool_)
     keep[0] = True

@@ -8,9 +8,11 @@ for the distance transform once; a new map version gets new costmaps.
 from __future__ import annotations
 
 import math
+import os
 import threading
 from collections import OrderedDict
 from collections.abc import Sequence
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 
 from davinci.planning import Costmap, Plan, PlanningError, inflate, make_plan
@@ -23,6 +25,8 @@ MAX_BATCH = 1000
 """Plans one batch request may ask for (each is bounded in time by the map's size)."""
 MAX_RADIUS_M = 5.0
 COSTMAP_CACHE = 16
+BATCH_THREADS = min(4, os.cpu_count() or 1)
+"""Plans of one batch searched at once (the compiled search releases the GIL)."""
 
 
 @dataclass(frozen=True)
@@ -113,13 +117,17 @@ class PlanningService:
                 BAD_REQUEST, f"{len(requests)} plans asked for; one request may ask for {MAX_BATCH}"
             )
         found = self.map_version(map_name, version)
-        answers: list[Plan | PlanningError] = []
-        for request in requests:
+        for radius in {self.radius_for(request.robot, request.radius) for request in requests}:
+            self.costmap(found, radius)  # inflated once, before the threads share it
+
+        def answer(request: PlanRequest) -> Plan | PlanningError:
             try:
-                answers.append(self._plan_on(found, request, tolerance, allow_unknown))
+                return self._plan_on(found, request, tolerance, allow_unknown)
             except PlanningError as error:
-                answers.append(error)
-        return found, answers
+                return error
+
+        with ThreadPoolExecutor(BATCH_THREADS, thread_name_prefix="plan") as pool:
+            return found, list(pool.map(answer, requests))
 
     def _plan_on(
         self, version: MapVersion, request: PlanRequest, tolerance: float, allow_unknown: bool
