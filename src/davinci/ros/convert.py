@@ -65,14 +65,15 @@ def path_message(points: np.ndarray, final_yaw: float, stamp: float, frame_id: s
     header = Header(stamp=ros_time(stamp), frame_id=frame_id)
     points = np.asarray(points, dtype=np.float64).reshape(-1, 2)
     steps = np.diff(points, axis=0)
-    yaws = [*np.arctan2(steps[:, 1], steps[:, 0]), final_yaw] if len(points) else []
-    return Path(
-        header=header,
-        poses=[
-            PoseStamped(header=header, pose=pose_from_xy_yaw(float(x), float(y), float(yaw)))
-            for (x, y), yaw in zip(points, yaws, strict=True)
-        ],
-    )
+    yaws = np.append(np.arctan2(steps[:, 1], steps[:, 0]), final_yaw)[: len(points)]
+    # Positional message constructors: a plan has one pose per cell, thousands in a batch.
+    poses = [
+        PoseStamped(header, Pose(Point(x, y, 0.0), Quaternion(0.0, 0.0, qz, qw)))
+        for (x, y), qz, qw in zip(
+            points.tolist(), np.sin(yaws / 2).tolist(), np.cos(yaws / 2).tolist(), strict=True
+        )
+    ]
+    return Path(header=header, poses=poses)
 
 
 def path_points(path: Path) -> np.ndarray:
