@@ -178,7 +178,7 @@ def run() -> str:
     all_ms = [1000 * seconds for seconds in checked.seconds]
     planned_ms = [1000 * seconds for seconds in checked.planned_seconds]
     library_ms = library_search_ms(costmap, pairs)
-    first_s, batch_s, batch_planned = batch_seconds(occ_map, random_pairs(occ_map, BATCH, seed=2))
+    batch = batch_seconds(occ_map, random_pairs(occ_map, BATCH, seed=2))
     load = os.getloadavg()[0]
     refused = ", ".join(f"{reason} {count}" for reason, count in sorted(checked.refused.items()))
     rows = [
@@ -206,9 +206,13 @@ def run() -> str:
             f"{percentile(library_ms, 50):.1f} / {percentile(library_ms, 99):.1f} ms",
         ),
         (
-            f"{BATCH} plans in one /davinci/make_plans call, median / best of {len(batch_s)}",
-            f"{statistics.median(batch_s):.2f} / {min(batch_s):.2f} s ({batch_planned} planned; "
-            f"first call, inflating: {first_s:.2f} s)",
+            f"{BATCH} plans in one /davinci/make_plans call, median / best of {len(batch.wall)}",
+            f"{statistics.median(batch.wall):.2f} / {min(batch.wall):.2f} s ({batch.planned} "
+            f"planned; first call, inflating: {batch.first:.2f} s)",
+        ),
+        (
+            "server CPU seconds per batch call, median (2 threads search)",
+            f"{statistics.median(batch.server_cpu):.2f} s",
         ),
         ("machine load average (1 min) at the end, on 2 cores", f"{load:.1f}"),
     ]

@@ -8,6 +8,7 @@ import os
 import tempfile
 import time
 from collections.abc import Iterator
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -16,7 +17,7 @@ from geometry_msgs.msg import PoseStamped
 
 from davinci.maps import OccupancyMap, write_map_server
 from davinci.ros.convert import pose_from_xy_yaw
-from davinci.ros.launch import ServerLaunch, free_port
+from davinci.ros.launch import ServerLaunch, descendants, free_port
 from davinci.server.maps import MapRegistry
 from davinci.srv import MakePlans
 
@@ -64,14 +65,43 @@ def call_batch(pairs: np.ndarray, map_name: str = "intel"):
     return response, time.perf_counter() - began
 
 
-def batch_seconds(
-    occ_map: OccupancyMap, pairs: np.ndarray, repeats: int = 5
-) -> tuple[float, list[float], int]:
-    """Seconds of a first batch call (it inflates the costmap), of ``repeats`` more, and the
-    number planned."""
-    with served(occ_map):
+def cpu_seconds(pid: int) -> float:
+    """User + system CPU seconds a process has used (/proc/<pid>/stat)."""
+    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def server_pid(server: ServerLaunch) -> int:
+    for pid in descendants(server.process.pid):
+        with contextlib.suppress(OSError):
+            if b"davinci_server" in Path(f"/proc/{pid}/cmdline").read_bytes():
+                return pid
+    raise RuntimeError("no davinci_server process below the launch")
+
+
+@dataclass
+class BatchTimes:
+    first: float
+    """Seconds of the first call (it inflates the costmap)."""
+    wall: list[float]
+    server_cpu: list[float]
+    """CPU seconds the server process spent on each call: what a busy, shared machine does not
+    inflate (wall time there waits for other work)."""
+    planned: int
+
+
+def batch_seconds(occ_map: OccupancyMap, pairs: np.ndarray, repeats: int = 5) -> BatchTimes:
+    """Time a first batch call of ``pairs`` and ``repeats`` more."""
+    with served(occ_map) as server:
         if not rospy.core.is_initialized():
             rospy.init_node("planning_bench", anonymous=True, disable_signals=True)
+        pid = server_pid(server)
         _, first = call_batch(pairs)
-        timed = [call_batch(pairs) for _ in range(repeats)]
-    return first, [seconds for _, seconds in timed], sum(timed[-1][0].planned)
+        times = BatchTimes(first, [], [], 0)
+        for _ in range(repeats):
+            before = cpu_seconds(pid)
+            response, seconds = call_batch(pairs)
+            times.server_cpu.append(cpu_seconds(pid) - before)
+            times.wall.append(seconds)
+        times.planned = sum(response.planned)
+    return times
