@@ -23,8 +23,7 @@ from davinci.maps import read_map_server
 from davinci.msg import PlanProgress
 from davinci.planning import inflate, make_plan
 from davinci.proxies.pure_pursuit import PursuitSettings
-from davinci.proxies.ros_messages import POSE_VARIANCE
-from davinci.ros.convert import path_message
+from davinci.ros.convert import POSE_VARIANCE, path_message
 
 from .conftest import wait_until
 

@@ -18,6 +18,7 @@ from davinci.pipeline.outputs import write_outputs, write_team_outputs
 from davinci.pipeline.single import run_mapping
 from davinci.pipeline.team import run_team_mapping
 from davinci.slam.config import MODES, SlamConfig
+from davinci.store.hdfs import HdfsUnavailableError
 
 
 def parse_size(text: str) -> tuple[int, int] | None:
@@ -127,7 +128,7 @@ def run(args: argparse.Namespace) -> int:
         paths = writer(args.output, result)
         if hasattr(backend, "publish"):  # hadoop: the outputs also go to HDFS
             paths["hdfs"] = backend.publish(args.output)
-    except HadoopError as error:
+    except (HadoopError, HdfsUnavailableError) as error:
         print(f"davinci map: {error}", file=sys.stderr)
         return 1
     except ValueError as error:  # bad inputs, or a team that cannot be put into one map

@@ -14,6 +14,8 @@ DEFAULT_SERVICES: dict[str, str] = {
     "/davinci/get_map_section": READ,
     "/davinci/list_maps": READ,
     "/davinci/list_bags": READ,
+    "/davinci/list_jobs": READ,
+    "/davinci/get_map_trajectory": READ,
     "/davinci/static_map": READ,
     "/davinci/make_plan": READ,
     "/davinci/make_plans": READ,
@@ -25,7 +27,7 @@ DEFAULT_TOPICS: tuple[str, ...] = ("/davinci/map", "/davinci/map_metadata", "/da
 @dataclass
 class GatewayConfig:
     state_dir: Path
-    """The server's state directory: uploads are spooled below it, map versions read from it."""
+    """The server's state directory: uploads are spooled below it (``gateway-uploads/``)."""
     port: int = 8080
     bind: str = "127.0.0.1"
     tokens_file: Path | None = None
@@ -40,6 +42,8 @@ class GatewayConfig:
     services: dict[str, str] = field(default_factory=lambda: dict(DEFAULT_SERVICES))
     topics: tuple[str, ...] = DEFAULT_TOPICS
     ros_timeout_s: float = 30.0
+    lossless_floats: bool = False
+    """Write non-finite floats as "NaN"/"Infinity"/"-Infinity", not rosbridge's null."""
 
     @property
     def tls(self) -> bool:

@@ -18,8 +18,8 @@ from geometry_msgs.msg import Pose2D
 from nav_msgs.msg import Path
 
 from davinci.msg import PlanProgress
-from davinci.proxies import ros_messages
 from davinci.proxies.pure_pursuit import PurePursuit, PursuitSettings
+from davinci.ros import convert
 
 STATE_NAMES = {
     PlanProgress.IDLE: "idle",
@@ -70,9 +70,9 @@ class PathFollowing:
         self._last_command = 0.0
         self._last_progress = 0.0
         self._progress_pub = rospy.Publisher(
-            ros_messages.topic(robot, "plan_progress"), PlanProgress, queue_size=10, latch=True
+            convert.topic(robot, "plan_progress"), PlanProgress, queue_size=10, latch=True
         )
-        rospy.Subscriber(ros_messages.topic(robot, "plan"), Path, self._on_plan, queue_size=1)
+        rospy.Subscriber(convert.topic(robot, "plan"), Path, self._on_plan, queue_size=1)
 
     @property
     def active(self) -> bool:
