@@ -1,4 +1,4 @@
-"""Pure pursuit driving an exact unicycle along paths: it reaches the goal and stays on the path."""
+"""Pure pursuit driving an exact unicycle along paths, and the Roomba readings that stop it."""
 
 from __future__ import annotations
 
@@ -8,7 +8,9 @@ import math
 import numpy as np
 import pytest
 
+from davinci.proxies import oi_sensors as oi
 from davinci.proxies.pure_pursuit import PurePursuit, PursuitSettings
+from davinci.proxies.roomba_node import CLIFF_PACKETS, hazard
 
 
 def drive(path: np.ndarray, pose, dt: float = 0.02, limit_s: float = 300.0):
@@ -58,3 +60,18 @@ def test_progress_grows_along_a_path_that_doubles_back() -> None:
 def test_bad_settings_are_refused() -> None:
     with pytest.raises(ValueError, match="lookahead"):
         PursuitSettings(lookahead=0)
+
+
+@pytest.mark.parametrize(
+    ("bits", "cliffs", "words"),
+    [
+        (0b0001, (0, 0, 0, 0), "right bump detected"),
+        (0b0100, (0, 0, 0, 0), "right wheel drop detected"),
+        (0b0000, (0, 1, 0, 0), "front left cliff detected"),
+        (0b0010, (0, 0, 0, 1), "left bump and right cliff detected"),
+        (0b0000, (0, 0, 0, 0), ""),
+    ],
+)
+def test_roomba_hazards_that_stop_plan_following(bits, cliffs, words) -> None:
+    values = {oi.BUMPS_WHEEL_DROPS: bits, **dict(zip(CLIFF_PACKETS, cliffs, strict=True))}
+    assert hazard(values) == words
