@@ -38,6 +38,9 @@ def test_page_shows_the_map_and_uploads_through_its_form(
             figure = f'figure[data-map="building"][data-version="{version}"]'
             image = f"document.querySelector('{figure} img')"
             width = await page.wait_for(f"{image} && {image}.complete && {image}.naturalWidth")
+            caption = await page.evaluate(
+                f"document.querySelector('{figure} figcaption').textContent"
+            )
             jobs = await page.evaluate("document.querySelectorAll('#jobs tr.job.succeeded').length")
             bags = await page.evaluate("document.querySelector('#bags tbody').textContent")
 
@@ -46,13 +49,21 @@ def test_page_shows_the_map_and_uploads_through_its_form(
             await page.evaluate("document.getElementById('upload-submit').click()")
             bag_id = await page.wait_for("document.getElementById('upload-status').dataset.bagId")
             status = await page.evaluate("document.getElementById('upload-status').textContent")
-            return {"width": width, "jobs": jobs, "bags": bags, "bag_id": bag_id, "status": status}
+            return {
+                "width": width,
+                "caption": caption,
+                "jobs": jobs,
+                "bags": bags,
+                "bag_id": bag_id,
+                "status": status,
+            }
         finally:
             await page.close()
 
     seen = asyncio.run(drive())
     maps = api(gateway, "GET", "/maps?name=building").json()["maps"]
     assert seen["width"] == maps[-1]["width"]
+    assert "built anew from 1 bag" in seen["caption"]  # the version's lineage
     assert seen["jobs"] >= 1
     assert built_map["upload"]["bag"]["bag_id"] in seen["bags"]
     record = open_store("local", root=server_state / "store").get(seen["bag_id"])

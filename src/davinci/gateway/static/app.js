@@ -58,6 +58,12 @@ async function showJobs() {
   });
 }
 
+// Where a version came from: the version it refines (or "built anew") and the bags it added.
+function lineage(info) {
+  const bags = `${info.bag_ids.length} bag${info.bag_ids.length === 1 ? "" : "s"}`;
+  return info.base_map ? `refines ${info.base_map} with ${bags}` : `built anew from ${bags}`;
+}
+
 async function showMaps() {
   const { maps } = await api("/maps");
   const latest = new Map();
@@ -81,7 +87,8 @@ async function showMaps() {
     image.src = `${API}/maps/${encodeURIComponent(info.name)}.png?version=${info.version}`;
     const caption = document.createElement("figcaption");
     caption.textContent = `${info.name} v${info.version}: ${info.width}×${info.height} cells at ` +
-      `${info.resolution.toFixed(3)} m, robots ${info.robots.join(", ")}`;
+      `${info.resolution.toFixed(3)} m, robots ${info.robots.join(", ")}; ` +
+      lineage(info);
     const link = document.createElement("a");
     link.href = `${API}/maps/${encodeURIComponent(info.name)}.zip?version=${info.version}`;
     link.textContent = " (map_server zip)";
