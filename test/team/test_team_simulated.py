@@ -36,7 +36,7 @@ def _team(world: str, seed: int):
     return streams, truths, run_team_mapping(streams, config, get_backend("local"))
 
 
-@pytest.mark.parametrize("world", ["office", "warehouse"])
+@pytest.mark.parametrize("world", ["office"])  # the warehouse too in make bench
 def test_three_robots_on_different_routes_end_up_in_one_frame(world: str) -> None:
     streams, truths, team = _team(world, seed=1)
     estimated = np.concatenate([team.trajectories[s.robot][:, 1:3] for s in streams])

@@ -16,6 +16,7 @@ BENCHMARKS = [
     "davinci.bench.http",
     "davinci.bench.hadoop",
     "davinci.bench.planning",
+    "davinci.bench.team",
 ]
 """Modules with ``run() -> str`` (a markdown section starting ``## Title``); other areas add theirs
 here."""
