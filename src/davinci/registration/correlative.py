@@ -45,7 +45,8 @@ LEVEL_RADII = (0, 1, 2, 3, 4, 5, 6, 8, 10, 12, 16, 20, 24, 32, 48, 64)
 """Radii (cells) of the max-pooled grids; a point whose reach exceeds the last bounds by 1."""
 FULL = 255
 """A likelihood of 1 in the grids' fixed point (uint8 keeps every grid in a few MiB of cache)."""
-STACK_SIZE = 4096
+DEPTHS = 1 << 12
+"""Queue keys are bound * DEPTHS + how small the node is (ties go to the smaller node)."""
 Z_HIT, Z_RANDOM = 0.9, 0.1
 """Mixture weights of the per-point likelihood (Table 6.3) used for the covariance only."""
 
@@ -67,10 +68,13 @@ class MatcherTuning:
     """The matcher's knobs (GlobalMatcher's ``**tuning``)."""
 
     sigma: float = 0.05
-    """Metres: the likelihood field's standard deviation."""
+    """Metres: the likelihood field's standard deviation (refinement, score, covariance)."""
+    search_resolution: float = 0.1
+    """Metres: the branch and bound's lattice (a multiple of the map's cells); its likelihood
+    field's sigma is one such cell."""
     free_margin: float = 0.15
     """Metres: the robot may stand this close to known free space (it is never inside a wall)."""
-    ambiguity_ratio: float = 0.9
+    ambiguity_ratio: float = 0.95
     """A distinct peak scoring this fraction of the best makes the match ambiguous."""
     distinct_distance: float = 1.0
     """Metres: poses farther apart than this (or ``distinct_angle``) are distinct peaks."""
@@ -80,15 +84,26 @@ class MatcherTuning:
     """Radians between leaf headings; 0: half a cell of motion at the 95th percentile range."""
     min_points: int = 20
     """Fewer returns than this are too few to say anything."""
+    max_see_through: float = 0.3
+    """A match is refused when more than this fraction of its beams, cast from the points'
+    frame origin, would have gone through a wall to reach their point: a wrong place (or another
+    building) fits the points to some walls while its beams cross others. Intel's right matches
+    stay below 0.25 (glass, clutter and moved furniture), a scan of Freiburg 079 above 0.35."""
+    see_through_margin: float = 0.2
+    """Metres before a point where a wall is its own (not crossed)."""
 
     def __post_init__(self) -> None:
-        for name in ("sigma", "distinct_distance", "distinct_angle"):
+        for name in ("sigma", "search_resolution", "distinct_distance", "distinct_angle"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"{name} must be > 0, got {getattr(self, name)}")
+        if not 0 <= self.max_see_through <= 1:
+            raise ValueError(f"max_see_through must lie in [0, 1], got {self.max_see_through}")
         if not 0 < self.ambiguity_ratio <= 1:
             raise ValueError(f"ambiguity_ratio must lie in (0, 1], got {self.ambiguity_ratio}")
-        if self.free_margin < 0 or self.angular_step < 0 or self.min_points < 1:
-            raise ValueError("free_margin and angular_step must be >= 0, min_points >= 1")
+        if min(self.free_margin, self.angular_step, self.see_through_margin) < 0:
+            raise ValueError("free_margin, angular_step and see_through_margin must be >= 0")
+        if self.min_points < 1:
+            raise ValueError(f"min_points must be >= 1, got {self.min_points}")
 
 
 def scan_points(
@@ -114,6 +129,23 @@ def scan_points(
     )
 
 
+def likelihood_field(occupied: np.ndarray, resolution: float, sigma: float) -> np.ndarray:
+    """(H, W) exp(-d^2 / (2 sigma^2)), d the distance (m) from each cell to the nearest
+    occupied one: Table 6.3's prob(dist, sigma_hit) scaled to 1 on an obstacle."""
+    distance = ndimage.distance_transform_edt(~occupied, sampling=resolution)
+    return np.exp(-0.5 * (distance / sigma) ** 2)
+
+
+def block_any(mask: np.ndarray, factor: int) -> np.ndarray:
+    """(ceil(H / factor), ceil(W / factor)): whether any cell of each factor^2 block is set."""
+    if factor == 1:
+        return mask
+    height, width = (-(-size // factor) * factor for size in mask.shape)
+    padded = np.zeros((height, width), bool)
+    padded[: mask.shape[0], : mask.shape[1]] = mask
+    return padded.reshape(height // factor, factor, width // factor, factor).any(axis=(1, 3))
+
+
 class GlobalMatcher:
     """Finds where a scan fits an occupancy map, over the whole map and all headings if need be.
 
@@ -137,10 +169,21 @@ class GlobalMatcher:
         occupied = occupancy.data > OCCUPIED_PERCENT
         if not occupied.any():
             raise ValueError("the map has no occupied cells: nothing to match a scan against")
-        distance = ndimage.distance_transform_edt(~occupied, sampling=resolution)
-        self.field = np.exp(-0.5 * (distance / self.tuning.sigma) ** 2)
+        self.occupied = occupied
+        self.field = likelihood_field(occupied, resolution, self.tuning.sigma)
+        free = (occupancy.data != UNKNOWN) & (occupancy.data < FREE_PERCENT)
+        margin = round(self.tuning.free_margin / resolution)
+        if margin:
+            free = ndimage.binary_dilation(free, iterations=margin)
+        # The search runs on a coarser lattice (Olson's multi-resolution idea): a search cell is
+        # occupied, or standable, if any map cell in it is.
+        self.factor = max(1, round(self.tuning.search_resolution / resolution))
+        self.search_resolution = resolution * self.factor
+        search_field = likelihood_field(
+            block_any(occupied, self.factor), self.search_resolution, self.search_resolution
+        )
         self.pad = LEVEL_RADII[-1] + 1
-        padded = np.pad(np.rint(self.field * FULL).astype(np.uint8), self.pad)
+        padded = np.pad(np.rint(search_field * FULL).astype(np.uint8), self.pad)
         self.levels = np.stack(
             [
                 padded if r == 0 else ndimage.maximum_filter(padded, size=2 * r + 1)
@@ -148,21 +191,18 @@ class GlobalMatcher:
             ]
         )
         self.radius_level = np.searchsorted(np.array(LEVEL_RADII), np.arange(LEVEL_RADII[-1] + 1))
-        free = (occupancy.data != UNKNOWN) & (occupancy.data < FREE_PERCENT)
-        margin = round(self.tuning.free_margin / resolution)
-        if margin:
-            free = ndimage.binary_dilation(free, iterations=margin)
-        self.standable = np.zeros((occupancy.height + 1, occupancy.width + 1), np.int64)
-        self.standable[1:, 1:] = free.cumsum(0).cumsum(1)
+        standable = block_any(free, self.factor)
+        self.standable = np.zeros((standable.shape[0] + 1, standable.shape[1] + 1), np.int64)
+        self.standable[1:, 1:] = standable.cumsum(0).cumsum(1)
 
     def match(
         self,
         points: np.ndarray,
         hint: tuple[np.ndarray, float, float] | None = None,
-        min_score: float = 0.5,
+        min_score: float = 0.6,
     ) -> Match | None:
         """The pose of the points' frame in the map, or None if no pose scores ``min_score`` or
-        the best is ambiguous (a distinct pose nearly as good).
+        the best is ambiguous (a distinct pose nearly as good) or its beams cross walls.
 
         ``points``: (N, 2) in the robot's frame. ``hint``: (pose (3,), linear window m, angular
         window rad): search only within those of the pose; None: the whole map, every heading.
@@ -178,44 +218,57 @@ class GlobalMatcher:
             return None
         space = self._search_space(points, hint)
         need = max(1, math.ceil(min_score * FULL * len(space.px)))
-        best, leaf = _branch_and_bound(*self._kernel_args(space), need, _NO_EXCLUSION, False)
+        best, leaf = _branch_and_bound(*self._kernel_args(space), need, _NO_EXCLUSION)
         if best < 0:
             return None
         exclusion = np.array(
             [
                 *leaf,
-                math.ceil(self.tuning.distinct_distance / self.map.resolution),
+                math.ceil(self.tuning.distinct_distance / self.search_resolution),
                 math.ceil(self.tuning.distinct_angle / space.dtheta),
                 space.circular,
             ],
             dtype=np.int64,
         )
         rival_need = max(need, math.ceil(self.tuning.ambiguity_ratio * best))
-        rival, _ = _branch_and_bound(*self._kernel_args(space), rival_need, exclusion, True)
+        rival, _ = _branch_and_bound(*self._kernel_args(space), rival_need, exclusion)
         if rival >= 0:
             return None
+        # The leaf's pose in map cells (the search cell's centre), refined on the map's field.
+        fine = points / self.map.resolution
+        px, py = np.ascontiguousarray(fine[:, 0]), np.ascontiguousarray(fine[:, 1])
         grid_pose = np.array(
-            [leaf[0] + 0.5, leaf[1] + 0.5, space.theta_lo + leaf[2] * space.dtheta]
+            [
+                (leaf[0] + 0.5) * self.factor,
+                (leaf[1] + 0.5) * self.factor,
+                space.theta_lo + leaf[2] * space.dtheta,
+            ]
         )
-        grid_pose = _refine(self.field, space.px, space.py, grid_pose, space.dtheta)
-        score = _mean_field(self.field, space.px, space.py, grid_pose)
+        grid_pose = _refine(self.field, px, py, grid_pose, 0.5 * self.factor, space.dtheta)
+        score = _mean_field(self.field, px, py, grid_pose)
         if score < min_score:
             return None
-        covariance = _surface_covariance(self.field, space.px, space.py, grid_pose, space.dtheta)
+        margin = self.tuning.see_through_margin / self.map.resolution
+        if _see_through(self.occupied, px, py, grid_pose, margin) > self.tuning.max_see_through:
+            return None
+        covariance = _surface_covariance(self.field, px, py, grid_pose, space.dtheta)
         return Match(self._map_pose(grid_pose), score, self._map_covariance(covariance))
 
-    # ---- frames: the search runs in the grid's frame, in cells ----------------------------------
+    # ---- frames: the search runs in the grid's frame, in search cells ---------------------------
 
     def _search_space(self, points: np.ndarray, hint) -> _SearchSpace:
-        resolution = self.map.resolution
-        cells = points / resolution
+        cells = points / self.search_resolution
+        # One point per search cell (a voxel filter, as cartographer's): dense near walls would
+        # otherwise weigh most and cost most.
+        _, first = np.unique(np.floor(cells).astype(np.int64), axis=0, return_index=True)
+        cells = cells[np.sort(first)]
         norms = np.hypot(cells[:, 0], cells[:, 1])
         # Near points first: their bounds are the tight ones, so a node is cut after fewer points.
         order = np.argsort(norms, kind="stable")
         cells, norms = cells[order], norms[order]
         typical = max(float(np.percentile(norms, 95)), 1.0)
         dtheta = self.tuning.angular_step or 1.0 / typical
-        width, height = self.map.width, self.map.height
+        height, width = self.standable.shape[0] - 1, self.standable.shape[1] - 1
         if hint is None:
             n_theta = math.ceil(2 * math.pi / dtheta)
             dtheta, theta_lo, circular = 2 * math.pi / n_theta, -math.pi, 1
@@ -225,15 +278,15 @@ class GlobalMatcher:
             if not (linear >= 0 and angular >= 0):
                 raise ValueError(f"hint windows must be >= 0, got {linear} m, {angular} rad")
             pose = np.asarray(pose, dtype=np.float64).reshape(3)
-            column, row = self.map.world_to_grid(pose[None, :2])[0] - 0.5
-            reach = math.ceil(linear / resolution)
+            column, row = self.map.world_to_grid(pose[None, :2])[0] / self.factor - 0.5
+            reach = math.ceil(linear / self.search_resolution)
             box = (
                 max(0, round(column) - reach),
                 min(width - 1, round(column) + reach),
                 max(0, round(row) - reach),
                 min(height - 1, round(row) + reach),
             )
-            if 2 * angular >= 2 * math.pi:
+            if angular >= math.pi:
                 n_theta = math.ceil(2 * math.pi / dtheta)
                 dtheta, theta_lo, circular = 2 * math.pi / n_theta, -math.pi, 1
             else:
@@ -282,7 +335,7 @@ class GlobalMatcher:
 
 @dataclass(frozen=True)
 class _SearchSpace:
-    """Points in cells and the lattice of leaf poses (grid frame): cells x headings."""
+    """Points in search cells and the lattice of leaf poses (grid frame): cells x headings."""
 
     px: np.ndarray
     py: np.ndarray
@@ -359,6 +412,41 @@ def _excluded(node, exclusion, n_theta):
 
 
 @njit(cache=True)
+def _heap_push(keys, items, size, key, item):
+    """Push onto the max-heap keys[:size] (items alongside); returns the new size."""
+    position = size
+    while position > 0:
+        parent = (position - 1) // 2
+        if keys[parent] >= key:
+            break
+        keys[position], items[position] = keys[parent], items[parent]
+        position = parent
+    keys[position], items[position] = key, item
+    return size + 1
+
+
+@njit(cache=True)
+def _heap_pop(keys, items, size):
+    """Remove the top of the max-heap keys[:size]; returns (key, item, new size)."""
+    key, item = keys[0], items[0]
+    size -= 1
+    last_key, last_item = keys[size], items[size]
+    position = 0
+    while True:
+        child = 2 * position + 1
+        if child >= size:
+            break
+        if child + 1 < size and keys[child + 1] > keys[child]:
+            child += 1
+        if keys[child] <= last_key:
+            break
+        keys[position], items[position] = keys[child], items[child]
+        position = child
+    keys[position], items[position] = last_key, last_item
+    return key, item, size
+
+
+@njit(cache=True)
 def _branch_and_bound(
     levels,
     radius_level,
@@ -373,38 +461,38 @@ def _branch_and_bound(
     box,
     need,
     exclusion,
-    first,
 ):
-    """Depth-first branch and bound over nodes (column0, column1, row0, row1, heading0,
-    heading1), inclusive ranges. Returns (best fixed-point sum, (column, row, heading)) of the
-    best leaf scoring at least ``need`` outside the exclusion zone ((-1, ...) if none); with
-    ``first``, the first such leaf."""
+    """Best-first branch and bound over nodes (column0, column1, row0, row1, heading0,
+    heading1), inclusive ranges: the node of highest bound is expanded next, so the first leaf
+    taken off the queue is the best one (its exact score is at least every other bound).
+    Returns (its fixed-point score, (column, row, heading)) if it scores at least ``need``
+    outside the exclusion zone, else (-1, ...)."""
     farthest = norms.max()
-    nodes = np.empty((STACK_SIZE, 6), np.int64)
-    bounds = np.empty(STACK_SIZE, np.int64)
+    capacity = 1 << 16
+    nodes = np.empty((capacity, 6), np.int64)
+    keys = np.empty(capacity, np.int64)
+    items = np.empty(capacity, np.int64)
+    free = np.empty(capacity, np.int64)  # node slots to reuse
+    free_count = 0
+    used = 1
     nodes[0] = (box[0], box[1], box[2], box[3], 0, n_theta - 1)
-    bounds[0] = FULL * px.shape[0]
-    top = 1
-    best = -1
+    size = _heap_push(keys, items, 0, FULL * px.shape[0] * DEPTHS, 0)
+    children = np.empty((4, 6), np.int64)
     leaf = np.array([-1, -1, -1], np.int64)
-    children = np.empty((8, 6), np.int64)
-    child_bounds = np.empty(8, np.int64)
-    while top > 0:
-        top -= 1
-        node = nodes[top].copy()
-        if bounds[top] < max(need, best + 1):
-            continue
+    while size > 0:
+        key, slot, size = _heap_pop(keys, items, size)
+        node = nodes[slot].copy()
+        free[free_count] = slot
+        free_count += 1
+        if key // DEPTHS < need:
+            break
         if node[0] == node[1] and node[2] == node[3] and node[4] == node[5]:
-            best = bounds[top]
             leaf[:] = (node[0], node[2], node[4])
-            if first:
-                break
-            continue
+            return key // DEPTHS, leaf
         half_xy = max(node[1] - node[0], node[3] - node[2]) / 2.0
         half_theta = (node[5] - node[4]) * dtheta / 2.0
-        split_theta = node[5] > node[4] and (half_theta * farthest >= half_xy or half_xy == 0)
         count = 0
-        if split_theta:
+        if node[5] > node[4] and (half_theta * farthest >= half_xy or half_xy == 0):
             middle = (node[4] + node[5]) // 2
             children[0] = node
             children[0, 5] = middle
@@ -421,32 +509,55 @@ def _branch_and_bound(
                         continue
                     children[count] = (xs[0], xs[1], ys[0], ys[1], node[4], node[5])
                     count += 1
-        kept = 0
-        threshold = max(need, best + 1)
         for c in range(count):
             child = children[c]
             if _standable_count(standable, child[0], child[1], child[2], child[3]) == 0:
                 continue
             if _excluded(child, exclusion, n_theta):
                 continue
-            cx = (child[0] + child[1]) / 2.0 + 0.5
-            cy = (child[2] + child[3]) / 2.0 + 0.5
-            reach = max(child[1] - child[0], child[3] - child[2]) / 2.0
-            theta = theta_lo + (child[4] + child[5]) / 2.0 * dtheta
-            beta = (child[5] - child[4]) * dtheta / 2.0
+            width = max(child[1] - child[0], child[3] - child[2])
             bound = _node_sum(
-                levels, radius_level, pad, px, py, norms, theta, cx, cy, reach, beta, threshold
+                levels,
+                radius_level,
+                pad,
+                px,
+                py,
+                norms,
+                theta_lo + (child[4] + child[5]) / 2.0 * dtheta,
+                (child[0] + child[1]) / 2.0 + 0.5,
+                (child[2] + child[3]) / 2.0 + 0.5,
+                width / 2.0,
+                (child[5] - child[4]) * dtheta / 2.0,
+                need,
             )
-            if bound >= threshold:
-                children[kept] = child
-                child_bounds[kept] = bound
-                kept += 1
-        order = np.argsort(child_bounds[:kept])
-        for k in order:  # ascending: the best child ends on top of the stack
-            nodes[top] = children[k]
-            bounds[top] = child_bounds[k]
-            top += 1
-    return best, leaf
+            if bound < need:
+                continue
+            if free_count > 0:
+                free_count -= 1
+                slot = free[free_count]
+            else:
+                if used == capacity:
+                    capacity *= 2
+                    nodes = _grown(nodes, capacity)
+                    keys, items, free = (
+                        _grown(keys, capacity),
+                        _grown(items, capacity),
+                        _grown(free, capacity),
+                    )
+                slot = used
+                used += 1
+            nodes[slot] = child
+            # Equal bounds: the smaller node first, so that leaves are reached sooner.
+            smallness = DEPTHS - 1 - min(DEPTHS - 1, width + child[5] - child[4])
+            size = _heap_push(keys, items, size, bound * DEPTHS + smallness, slot)
+    return -1, leaf
+
+
+@njit(cache=True)
+def _grown(array, capacity):
+    out = np.empty((capacity,) + array.shape[1:], array.dtype)  # noqa: RUF005 (numba: no *)
+    out[: array.shape[0]] = array
+    return out
 
 
 @njit(cache=True)
@@ -477,11 +588,30 @@ def _mean_field(field, px, py, pose):
 
 
 @njit(cache=True)
-def _refine(field, px, py, pose, dtheta):
+def _see_through(occupied, px, py, pose, margin):
+    """Fraction of the beams from the pose to its points that cross an occupied cell more than
+    ``margin`` cells before their point (walked in half-cell steps)."""
+    cos, sin = math.cos(pose[2]), math.sin(pose[2])
+    height, width = occupied.shape
+    crossing = 0
+    for i in range(px.shape[0]):
+        dx, dy = cos * px[i] - sin * py[i], sin * px[i] + cos * py[i]
+        length = math.hypot(dx, dy)
+        for k in range(1, int(2.0 * (length - margin))):
+            t = 0.5 * k / length
+            row, column = math.floor(pose[1] + t * dy), math.floor(pose[0] + t * dx)
+            if 0 <= row < height and 0 <= column < width and occupied[row, column]:
+                crossing += 1
+                break
+    return crossing / px.shape[0]
+
+
+@njit(cache=True)
+def _refine(field, px, py, pose, step, dtheta):
     """Hill climbing from the best leaf (GMapping's matcher): try a step each way along x, y and
     theta, take the best, halve the steps when none improves, until they are tiny."""
     pose = pose.copy()
-    steps = np.array([0.5, 0.5, dtheta])
+    steps = np.array([step, step, dtheta])
     best = _mean_field(field, px, py, pose)
     for _ in range(64):
         moved = False
