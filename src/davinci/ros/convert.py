@@ -11,7 +11,7 @@ from typing import Any
 
 import genpy
 import numpy as np
-from geometry_msgs.msg import Point, Pose, Quaternion
+from geometry_msgs.msg import Point, Pose, PoseWithCovariance, PoseWithCovarianceStamped, Quaternion
 from nav_msgs.msg import MapMetaData, OccupancyGrid
 from std_msgs.msg import Header
 
@@ -30,6 +30,28 @@ def pose_from_xy_yaw(x: float, y: float, yaw: float) -> Pose:
 def yaw_of(quaternion: Quaternion) -> float:
     q = quaternion
     return math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z))
+
+
+def pose_with_covariance(
+    pose: np.ndarray, covariance: np.ndarray, stamp: genpy.Time, frame_id: str = "map"
+) -> PoseWithCovarianceStamped:
+    """A planar pose (x, y, theta) and its (3, 3) covariance as the 6 x 6 (x y z roll pitch yaw)
+    of geometry_msgs/PoseWithCovariance, z, roll and pitch left at zero."""
+    full = np.zeros((6, 6))
+    planar = [0, 1, 5]
+    full[np.ix_(planar, planar)] = covariance
+    return PoseWithCovarianceStamped(
+        header=Header(stamp=stamp, frame_id=frame_id),
+        pose=PoseWithCovariance(pose=pose_from_xy_yaw(*pose), covariance=full.ravel().tolist()),
+    )
+
+
+def laser_scan_arrays(scan: Any) -> tuple[np.ndarray, np.ndarray]:
+    """(ranges, angles) of a sensor_msgs/LaserScan; readings below range_min are invalid (no
+    return), so they become inf as readings beyond range_max are."""
+    ranges = np.asarray(scan.ranges, dtype=np.float64)
+    angles = scan.angle_min + scan.angle_increment * np.arange(len(ranges))
+    return np.where(ranges < scan.range_min, np.inf, ranges), angles
 
 
 def map_metadata(occ_map: OccupancyMap, stamp: float) -> MapMetaData:

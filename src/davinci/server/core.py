@@ -21,8 +21,10 @@ from davinci.io import ScanStream, open_scan_stream
 from davinci.io.stream import concatenate_streams
 from davinci.maps import OccupancyMap
 from davinci.names import validate_name
+from davinci.registration import Match
 from davinci.server.jobs import Job, JobQueue
-from davinci.server.maps import MapRegistry, MapVersion
+from davinci.server.localization import Hint, LocalizationError, Localizer
+from davinci.server.maps import MapRegistry, MapVersion, parse_map_ref
 from davinci.slam.config import SlamConfig
 
 
@@ -88,6 +90,7 @@ class DavinciServer:
         state_dir = Path(config.state_dir)
         state_dir.mkdir(parents=True, exist_ok=True)
         self.maps = MapRegistry(state_dir / "maps", mirror=store)
+        self.localizer = Localizer(self.maps)
         self.jobs = JobQueue(
             self._run_job,
             state_dir / "jobs.json",
@@ -183,6 +186,28 @@ class DavinciServer:
             return self.maps.get(map_name, version)
         except KeyError as error:
             raise RequestError(error.args[0]) from None
+
+    def localize(
+        self,
+        map_ref: str,
+        ranges: Sequence[float],
+        angles: Sequence[float],
+        max_range: float,
+        laser_offset: tuple[float, float, float] = (0.0, 0.0, 0.0),
+        hint: Hint | None = None,
+    ) -> tuple[MapVersion, Match | None]:
+        """Where a scan fits map ``map_ref`` (NAME or NAME@VERSION; empty: the default map):
+        the version matched and the match, None when the scan does not say where it is."""
+        try:
+            name, number = parse_map_ref(map_ref)
+        except ValueError as error:
+            raise RequestError(str(error)) from None
+        version = self.map_version(name, number)
+        try:
+            match = self.localizer.localize(version, ranges, angles, max_range, laser_offset, hint)
+        except LocalizationError as error:
+            raise RequestError(str(error)) from None
+        return version, match
 
     def list_maps(self, map_name: str = "") -> list[MapVersion]:
         if map_name:

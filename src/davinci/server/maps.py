@@ -51,6 +51,17 @@ class MapMirror(Protocol):
 MAPS_PREFIX = "maps"
 
 
+def parse_map_ref(text: str) -> tuple[str, int]:
+    """``NAME`` or ``NAME@VERSION`` as (name, version), version 0 meaning the latest; ValueError
+    if the version is not a positive whole number (the name is checked where it is looked up)."""
+    name, separator, number = text.partition("@")
+    if not separator:
+        return name, 0
+    if not (number.isdigit() and int(number) > 0):
+        raise ValueError(f"invalid map version in {text!r}: use NAME@N with N = 1, 2, ...")
+    return name, int(number)
+
+
 class MapRegistry:
     """Map versions on local disk under ``root``, mirrored to ``mirror`` when one is given."""
 

@@ -1,7 +1,8 @@
 """The ``davinci_server`` ROS node: the server's services and topics over rospy.
 
 Services: ``/davinci/build_map``, ``/davinci/job_status``, ``/davinci/get_map_section``,
-``/davinci/list_maps``, ``/davinci/list_bags`` and the standard ``/davinci/static_map``
+``/davinci/list_maps``, ``/davinci/list_bags``, ``/davinci/localize`` (a scan's pose on a map)
+and the standard ``/davinci/static_map``
 (nav_msgs/GetMap, so map_server clients work unchanged). Topics: ``/davinci/jobs`` (JobStatus on
 every change), latched ``/davinci/map`` and ``/davinci/map_metadata`` (the latest map),
 latched ``/davinci/map_updated`` (MapInfo of each new version).
@@ -21,11 +22,19 @@ from nav_msgs.msg import MapMetaData, OccupancyGrid
 from nav_msgs.srv import GetMap, GetMapResponse
 
 from davinci.msg import BagInfo, JobStatus, MapInfo
-from davinci.ros.convert import map_metadata, occupancy_grid, pose_from_xy_yaw, ros_time
+from davinci.ros.convert import (
+    laser_scan_arrays,
+    map_metadata,
+    occupancy_grid,
+    pose_from_xy_yaw,
+    pose_with_covariance,
+    ros_time,
+)
 from davinci.ros.params import float_list, open_store_from_params, robot_list
 from davinci.server.building import build_map_files
 from davinci.server.core import DavinciServer, MapDefaults, RequestError, ServerConfig
 from davinci.server.jobs import STATES, Job
+from davinci.server.localization import Hint
 from davinci.server.maps import MapVersion
 from davinci.srv import (
     BuildMap,
@@ -38,7 +47,12 @@ from davinci.srv import (
     ListBagsResponse,
     ListMaps,
     ListMapsResponse,
+    Localize,
+    LocalizeResponse,
 )
+
+NOT_LOCALIZED = "not localized"
+"""How a /davinci/localize answer without a pose begins (the gateway tells it from bad requests)."""
 
 
 def job_status_message(job: Job) -> JobStatus:
@@ -123,6 +137,7 @@ class ServerNode:
         rospy.Service("/davinci/list_maps", ListMaps, self.list_maps)
         rospy.Service("/davinci/list_bags", ListBags, self.list_bags)
         rospy.Service("/davinci/static_map", GetMap, self.static_map)
+        rospy.Service("/davinci/localize", Localize, self.localize)
         if self.server.config.rebuild_after_s > 0:
             rospy.Timer(rospy.Duration(min(10.0, self.server.config.rebuild_after_s)), self._tick)
         rospy.on_shutdown(self.server.shutdown)
@@ -183,6 +198,43 @@ class ServerNode:
             success=True,
             message=f"{len(records)} bag(s)",
             bags=[bag_info_message(record) for record in records],
+        )
+
+    @answers_errors(LocalizeResponse)
+    def localize(self, request) -> LocalizeResponse:
+        scan, offset = request.scan, request.laser_offset
+        ranges, angles = laser_scan_arrays(scan)
+        hint = None
+        if request.use_hint:
+            hint = Hint(
+                request.hint.x,
+                request.hint.y,
+                request.hint.theta,
+                request.linear_window,
+                request.angular_window,
+            )
+        version, match = self.server.localize(
+            request.map, ranges, angles, scan.range_max, (offset.x, offset.y, offset.theta), hint
+        )
+        where = f"map {version.name} version {version.version}"
+        if match is None:
+            searched = "near the hint" if hint else "anywhere on it"
+            return LocalizeResponse(
+                success=False,
+                message=f"{NOT_LOCALIZED}: no pose {searched} fits the scan on {where} "
+                "(too few returns on its walls, several places alike, or beams through walls)",
+                map_name=version.name,
+                map_version=version.version,
+            )
+        x, y, theta = match.pose
+        return LocalizeResponse(
+            success=True,
+            message=f"localized on {where} at ({x:.3f}, {y:.3f}, {theta:.3f}), "
+            f"score {match.score:.3f}",
+            pose=pose_with_covariance(match.pose, match.covariance, scan.header.stamp),
+            score=match.score,
+            map_name=version.name,
+            map_version=version.version,
         )
 
     def static_map(self, request) -> GetMapResponse:
