@@ -15,6 +15,7 @@ DEFAULT_SERVICES: dict[str, str] = {
     "/davinci/list_maps": READ,
     "/davinci/list_bags": READ,
     "/davinci/static_map": READ,
+    "/davinci/localize": READ,
 }
 # Latched topics readable through GET /api/v1/topics/{topic}.
 DEFAULT_TOPICS: tuple[str, ...] = ("/davinci/map", "/davinci/map_metadata", "/davinci/map_updated")

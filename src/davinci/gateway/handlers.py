@@ -27,7 +27,7 @@ from davinci.gateway.message_conversion import (
     message_to_binary,
     message_to_json,
 )
-from davinci.gateway.ros_bridge import RosUnavailable, ServerRefused
+from davinci.gateway.ros_bridge import NOT_LOCALIZED_MESSAGE, RosUnavailable, ServerRefused
 from davinci.gateway.tokens import READ, WRITE, Principal
 from davinci.gateway.uploads import InvalidBag, SpooledUpload, UploadTooLarge, commit_bag
 from davinci.names import validate_name
@@ -429,6 +429,34 @@ class MapBuildHandler(MessageBodyHandler):
             record = await self.blocking(self.context.store.get, bag_id)
             if record is None or not self.principal.may_act_for(record.robot):
                 raise ApiError(404, f"no bag with id {bag_id!r}")
+
+
+class MapLocalizeHandler(MessageBodyHandler):
+    """``POST /api/v1/maps/{name}/localize[?version=N]`` with a davinci/Localize request (JSON or
+    ROS binary; the map comes from the path): the robot's pose on the map. Read scope: it changes
+    nothing. 422 when the scan does not say where the robot is."""
+
+    def required_scope(self) -> str:
+        return READ
+
+    async def post(self, name: str) -> None:
+        self.complete_body()
+        name = self.name_argument("map", name)
+        version = self.number_argument("version", 0, integer=True, bounds=UINT32_RANGE)
+        bridge = self.context.bridge
+        service = "/davinci/localize"
+        service_class = await self.blocking(bridge.service_class, service)
+        request = self.request_message(service_class._request_class)
+        if request.map:
+            raise ApiError(400, "the map name is in the path; leave map out of the body")
+        request.map = f"{name}@{version}" if version else name
+        response = await self.blocking(bridge.call, service, request)
+        if not response.success:
+            refused = ServerRefused(response.message)
+            if response.message.startswith(NOT_LOCALIZED_MESSAGE):
+                raise ApiError(422, response.message)
+            raise ApiError(404 if refused.not_found else 400, response.message)
+        self.write_message(response)
 
 
 class JobsHandler(ApiHandler):

@@ -12,6 +12,7 @@ ERROR_STATUSES = {
     "401": "Missing or invalid bearer token",
     "403": "The token lacks the scope or robot",
     "404": "No such resource",
+    "422": "The scan does not say where the robot is on this map",
     "429": "Rate limit exceeded (see Retry-After)",
     "503": "The ROS service or the store is unavailable",
 }
@@ -126,6 +127,45 @@ SCHEMAS: dict[str, Any] = {
             "passes": {"type": "integer", "minimum": 0, "maximum": 4294967295},
             "tasks": {"type": "integer", "minimum": 0, "maximum": 4294967295},
             "seed": {"type": "integer"},
+        },
+    },
+    "Pose2D": {
+        "type": "object",
+        "additionalProperties": False,
+        "properties": {
+            "x": {"type": "number"},
+            "y": {"type": "number"},
+            "theta": {"type": "number"},
+        },
+    },
+    "LocalizeRequest": {
+        "type": "object",
+        "description": "davinci/Localize request fields (the map comes from the path)",
+        "additionalProperties": False,
+        "required": ["scan"],
+        "properties": {
+            "scan": {
+                "type": "object",
+                "description": "sensor_msgs/LaserScan in rosbridge JSON (at most 8192 beams)",
+            },
+            "laser_offset": {"$ref": "#/components/schemas/Pose2D"},
+            "use_hint": {"type": "boolean"},
+            "hint": {"$ref": "#/components/schemas/Pose2D"},
+            "linear_window": {"type": "number", "minimum": 0, "maximum": 100},
+            "angular_window": {"type": "number", "minimum": 0, "maximum": 3.141592653589793},
+        },
+    },
+    "Localized": {
+        "type": "object",
+        "description": "davinci/Localize response in rosbridge JSON",
+        "required": ["success", "pose", "score"],
+        "properties": {
+            "success": {"type": "boolean"},
+            "message": {"type": "string"},
+            "pose": {"type": "object", "description": "geometry_msgs/PoseWithCovarianceStamped"},
+            "score": {"type": "number"},
+            "map_name": {"type": "string"},
+            "map_version": {"type": "integer"},
         },
     },
     "RosTime": {
@@ -282,6 +322,24 @@ def openapi_document(services: dict[str, str], topics: tuple[str, ...]) -> dict[
                         }
                     },
                     "404",
+                    "503",
+                ),
+            }
+        },
+        f"{API_PREFIX}/maps/{{name}}/localize": {
+            "post": {
+                "summary": "Where a robot is on a map, from one laser scan (no hint needed)",
+                "parameters": [_path("name", NAME), MAP_QUERY[0]],
+                "requestBody": {"required": True, **_json(_ref("LocalizeRequest"))},
+                "responses": _responses(
+                    {
+                        "200": {
+                            "description": "the pose in the map frame",
+                            **_json(_ref("Localized")),
+                        }
+                    },
+                    "404",
+                    "422",
                     "503",
                 ),
             }

@@ -20,6 +20,8 @@ from davinci.msg import JobStatus
 SERVER_NAMESPACE = "/davinci"
 # The server's messages for requests naming something that does not exist (davinci.server.core).
 NOT_FOUND_MESSAGES = ("unknown job id", "no map named", "has no version", "unknown bag id")
+# How /davinci/localize begins an answer without a pose (davinci.server.node.NOT_LOCALIZED).
+NOT_LOCALIZED_MESSAGE = "not localized"
 
 
 class RosUnavailable(RuntimeError):
