@@ -54,3 +54,13 @@ def ros_test_node(roscore: str) -> str:
     if not rospy.core.is_initialized():
         rospy.init_node("davinci_tests", anonymous=True, disable_signals=True)
     return rospy.get_name()
+
+
+@pytest.fixture(scope="session")
+def intel_reference_map(tmp_path_factory: pytest.TempPathFactory):
+    """The Intel map in intel-reference.txt's frame, as the server serves it (map_server files,
+    0.05 m), rendered from the raw scans at the reference poses, leaving out every tenth scan
+    (index 5 mod 10): those are the scans to localize, unseen by the map. Once per session."""
+    from intel_reference import render_intel_reference_map
+
+    return render_intel_reference_map(tmp_path_factory.mktemp("intel-map"))

@@ -39,12 +39,15 @@ from davinci.slam.likelihood_field import beam_returns
 
 OCCUPIED_PERCENT = 65
 """Cells above map_server's default occupied_thresh (0.65) are obstacles."""
-FREE_PERCENT = 19.6
-"""Cells below map_server's default free_thresh (0.196) are free space."""
+FREE_PERCENT = 50
+"""Known cells below this are where the robot may stand: more likely free than occupied (a map
+of few scans has free space well above map_server's free_thresh of 0.196)."""
 LEVEL_RADII = (0, 1, 2, 3, 4, 5, 6, 8, 10, 12, 16, 20, 24, 32, 48, 64)
 """Radii (cells) of the max-pooled grids; a point whose reach exceeds the last bounds by 1."""
 FULL = 255
 """A likelihood of 1 in the grids' fixed point (uint8 keeps every grid in a few MiB of cache)."""
+NOT_FOUND, OUT_OF_BUDGET = -1, -2
+"""What the branch and bound returns instead of a score."""
 DEPTHS = 1 << 12
 """Queue keys are bound * DEPTHS + how small the node is (ties go to the smaller node)."""
 Z_HIT, Z_RANDOM = 0.9, 0.1
@@ -84,6 +87,12 @@ class MatcherTuning:
     """Radians between leaf headings; 0: half a cell of motion at the 95th percentile range."""
     min_points: int = 20
     """Fewer returns than this are too few to say anything."""
+    search_min_score: float = 0.8
+    """The least score on the search lattice's field worth following (at least ``min_score``).
+    Intel's right matches score 0.84-0.99 there; the bound matters for speed: a scan that fits
+    nowhere makes the search visit every node that bounds above it."""
+    max_nodes: int = 2_000_000
+    """Nodes the search may bound (about a second) before it gives up: a request is bounded."""
     max_see_through: float = 0.3
     """A match is refused when more than this fraction of its beams, cast from the points'
     frame origin, would have gone through a wall to reach their point: a wrong place (or another
@@ -102,6 +111,10 @@ class MatcherTuning:
             raise ValueError(f"ambiguity_ratio must lie in (0, 1], got {self.ambiguity_ratio}")
         if min(self.free_margin, self.angular_step, self.see_through_margin) < 0:
             raise ValueError("free_margin, angular_step and see_through_margin must be >= 0")
+        if not 0 <= self.search_min_score <= 1:
+            raise ValueError(f"search_min_score must lie in [0, 1], got {self.search_min_score}")
+        if self.max_nodes < 1:
+            raise ValueError(f"max_nodes must be >= 1, got {self.max_nodes}")
         if self.min_points < 1:
             raise ValueError(f"min_points must be >= 1, got {self.min_points}")
 
@@ -217,9 +230,10 @@ class GlobalMatcher:
         if len(points) < self.tuning.min_points:
             return None
         space = self._search_space(points, hint)
-        need = max(1, math.ceil(min_score * FULL * len(space.px)))
+        least = max(min_score, self.tuning.search_min_score)
+        need = max(1, math.ceil(least * FULL * len(space.px)))
         best, leaf = _branch_and_bound(*self._kernel_args(space), need, _NO_EXCLUSION)
-        if best < 0:
+        if best < 0:  # none, or the budget ran out
             return None
         exclusion = np.array(
             [
@@ -232,7 +246,7 @@ class GlobalMatcher:
         )
         rival_need = max(need, math.ceil(self.tuning.ambiguity_ratio * best))
         rival, _ = _branch_and_bound(*self._kernel_args(space), rival_need, exclusion)
-        if rival >= 0:
+        if rival != NOT_FOUND:  # a rival, or the budget ran out before one could be ruled out
             return None
         # The leaf's pose in map cells (the search cell's centre), refined on the map's field.
         fine = points / self.map.resolution
@@ -317,6 +331,7 @@ class GlobalMatcher:
             space.dtheta,
             space.n_theta,
             np.array(space.box, dtype=np.int64),
+            self.tuning.max_nodes,
         )
 
     def _map_pose(self, grid_pose: np.ndarray) -> np.ndarray:
@@ -459,6 +474,7 @@ def _branch_and_bound(
     dtheta,
     n_theta,
     box,
+    max_nodes,
     need,
     exclusion,
 ):
@@ -466,7 +482,8 @@ def _branch_and_bound(
     heading1), inclusive ranges: the node of highest bound is expanded next, so the first leaf
     taken off the queue is the best one (its exact score is at least every other bound).
     Returns (its fixed-point score, (column, row, heading)) if it scores at least ``need``
-    outside the exclusion zone, else (-1, ...)."""
+    outside the exclusion zone, else (NOT_FOUND, ...), or (OUT_OF_BUDGET, ...) once
+    ``max_nodes`` nodes were bounded."""
     farthest = norms.max()
     capacity = 1 << 16
     nodes = np.empty((capacity, 6), np.int64)
@@ -479,6 +496,7 @@ def _branch_and_bound(
     size = _heap_push(keys, items, 0, FULL * px.shape[0] * DEPTHS, 0)
     children = np.empty((4, 6), np.int64)
     leaf = np.array([-1, -1, -1], np.int64)
+    bounded = 0
     while size > 0:
         key, slot, size = _heap_pop(keys, items, size)
         node = nodes[slot].copy()
@@ -515,6 +533,9 @@ def _branch_and_bound(
                 continue
             if _excluded(child, exclusion, n_theta):
                 continue
+            bounded += 1
+            if bounded > max_nodes:
+                return OUT_OF_BUDGET, leaf
             width = max(child[1] - child[0], child[3] - child[2])
             bound = _node_sum(
                 levels,
@@ -550,7 +571,7 @@ def _branch_and_bound(
             # Equal bounds: the smaller node first, so that leaves are reached sooner.
             smallness = DEPTHS - 1 - min(DEPTHS - 1, width + child[5] - child[4])
             size = _heap_push(keys, items, size, bound * DEPTHS + smallness, slot)
-    return -1, leaf
+    return NOT_FOUND, leaf
 
 
 @njit(cache=True)
