@@ -11,6 +11,10 @@
 
   With map:=NAME the robot also gets the team's global map from the server (davinci_map_client):
   latched on /<robot>/map for its own navigation stack, refreshed on every new version.
+
+  With localize:=true the robot finds itself on the map once at start-up (davinci_localize): its
+  first scan goes to the server's /davinci/localize, with no hint, and map -> <robot>/odom is
+  published on the latched /tf_static. localize_map names the map (default: the server's).
 -->
 <launch>
   <arg name="robot" doc="robot name: the namespace of its topics and tf frames"/>
@@ -31,6 +35,11 @@
   <arg name="map_center_x" default="0"/>
   <arg name="map_center_y" default="0"/>
   <arg name="map_radius" default="0" doc="metres around the centre; 0: the whole map"/>
+  <!-- Localization on the global map at start-up -->
+  <arg name="localize" default="false" doc="true: localize once and publish map -> odom"/>
+  <arg name="localize_map" default="$(arg map)" doc="NAME or NAME@VERSION; empty: the server's default"/>
+  <arg name="laser_offset" default="0 0 0" doc="x y theta of the laser on base_link"/>
+  <arg name="localize_attempts" default="5" doc="scans tried before giving up"/>
 
   <node if="$(eval proxy == 'roomba')" pkg="davinci" type="roomba_proxy"
         name="$(arg robot)_proxy" output="screen" respawn="true" respawn_delay="2">
@@ -61,4 +70,12 @@
       <param name="frame_id" value="map"/>
     </node>
   </group>
+
+  <node if="$(arg localize)" pkg="davinci" type="davinci_localize" name="$(arg robot)_localize"
+        output="screen">
+    <param name="robot" value="$(arg robot)"/>
+    <param name="map_name" value="$(arg localize_map)"/>
+    <param name="laser_offset" value="$(arg laser_offset)"/>
+    <param name="attempts" value="$(arg localize_attempts)"/>
+  </node>
 </launch>
