@@ -14,10 +14,12 @@ import pytest
 from testpaths import FR079_LOG
 
 from davinci.io import Scan, ScanStream, open_scan_stream
-from davinci.registration import GlobalMatcher, scan_points
+from davinci.maps import OccupancyMap
+from davinci.registration import SCAN_TUNING, GlobalMatcher, scan_points
 from davinci.sim.raycast import cast_rays
 from davinci.sim.world import box
 from davinci.slam.config import SlamConfig
+from davinci.slam.grid import LOG_ODDS_SCALE
 from davinci.slam.known_poses import map_with_known_poses
 
 TOLERANCE_M, TOLERANCE_RAD = 0.10, math.radians(2.0)
@@ -35,7 +37,7 @@ def points_of(scan: Scan, stream: ScanStream) -> np.ndarray:
 
 @pytest.fixture(scope="module")
 def intel(intel_reference_map):
-    return intel_reference_map, GlobalMatcher(intel_reference_map.map)
+    return intel_reference_map, GlobalMatcher(intel_reference_map.map, **SCAN_TUNING)
 
 
 def test_held_out_scans_are_found_anywhere_on_the_map_or_refused(intel) -> None:
@@ -97,7 +99,9 @@ def room_map(walls: np.ndarray, poses: np.ndarray) -> tuple:
             for k, (r, pose) in enumerate(zip(ranges, poses, strict=True))
         ],
     )
-    return map_with_known_poses(stream, poses, SlamConfig(resolution=0.05)), stream
+    log_odds, grid = map_with_known_poses([(stream, poses)], SlamConfig(resolution=0.05))
+    origin = (grid.origin_x, grid.origin_y, 0.0)
+    return OccupancyMap.from_log_odds(log_odds / LOG_ODDS_SCALE, grid.resolution, origin), stream
 
 
 def test_a_symmetric_room_is_ambiguous_without_a_hint_and_found_with_one() -> None:

@@ -60,6 +60,7 @@ def intel_server(ros_test_node, intel_reference_map, tmp_path_factory):
     server = ServerLaunch(
         {"state_dir": state, "robots": "robot1", "default_map": "intel"}, state / "launch.log"
     )
+    rospy.wait_for_service("/davinci/localize", timeout=60)  # offered after build_map
     yield server
     server.stop()
 

@@ -20,8 +20,9 @@ import numpy as np
 from davinci.io import ScanStream, open_scan_stream
 from davinci.io.trajectory import read_trajectory
 from davinci.maps import OccupancyMap
-from davinci.registration import GlobalMatcher, scan_points
+from davinci.registration import SCAN_TUNING, GlobalMatcher, scan_points
 from davinci.slam.config import SlamConfig
+from davinci.slam.grid import LOG_ODDS_SCALE
 from davinci.slam.known_poses import map_with_known_poses
 
 DATASETS = Path(__file__).resolve().parents[4] / "shared" / "datasets"
@@ -46,7 +47,12 @@ def held_out_reference_map(
         [scan for scan, out in zip(stream, held_out, strict=True) if not out],
         stream.robot,
     )
-    occupancy = map_with_known_poses(kept, reference[~held_out], SlamConfig(resolution=resolution))
+    log_odds, geometry = map_with_known_poses(
+        [(kept, reference[~held_out])], SlamConfig(resolution=resolution)
+    )
+    occupancy = OccupancyMap.from_log_odds(
+        log_odds / LOG_ODDS_SCALE, resolution, (geometry.origin_x, geometry.origin_y, 0.0)
+    )
     return occupancy, np.flatnonzero(held_out)
 
 
@@ -66,7 +72,7 @@ def run() -> str:
     reference = read_trajectory(INTEL_REFERENCE)[:, 1:]
     occupancy, queries = held_out_reference_map(stream, reference)
     began = time.perf_counter()
-    matcher = GlobalMatcher(occupancy)
+    matcher = GlobalMatcher(occupancy, **SCAN_TUNING)
     build_s = time.perf_counter() - began
 
     def points_of(scan, source=stream):

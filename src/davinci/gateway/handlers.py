@@ -31,6 +31,7 @@ from davinci.gateway.ros_bridge import NOT_LOCALIZED_MESSAGE, RosUnavailable, Se
 from davinci.gateway.tokens import READ, WRITE, Principal
 from davinci.gateway.uploads import InvalidBag, SpooledUpload, UploadTooLarge, commit_bag
 from davinci.names import validate_name
+from davinci.ros.convert import path_trajectory
 
 ROS_BINARY = "application/x-ros-binary"
 UINT32_RANGE = (0, 2**32 - 1)
@@ -161,11 +162,16 @@ class ApiHandler(tornado.web.RequestHandler):
     def write_message(self, message: Any, status: int = 200) -> None:
         """A ROS message as rosbridge JSON, or its binary form when the client asks for it."""
         if not self.wants_ros_binary():
-            self.write_json(message_to_json(message), status)
+            self.write_json(self.message_json(message), status)
             return
         self.set_status(status)
         self.set_ros_headers(message)
         self.finish(message_to_binary(message))
+
+    def message_json(self, message: Any) -> dict[str, Any]:
+        """rosbridge JSON of a message (non-finite floats as null, or as strings when the
+        gateway's ~lossless_floats is set)."""
+        return message_to_json(message, self.context.config.lossless_floats)
 
     def set_ros_headers(self, message: Any) -> None:
         self.set_header("Content-Type", ROS_BINARY)
@@ -315,7 +321,7 @@ class MapsHandler(ApiHandler):
         if name:
             self.name_argument("map", name)
         response = await self.blocking(self.context.bridge.call_server, "list_maps", map_name=name)
-        self.write_json({"maps": [message_to_json(info) for info in response.maps]})
+        self.write_json({"maps": [self.message_json(info) for info in response.maps]})
 
 
 class MapHandler(ApiHandler):
@@ -347,7 +353,10 @@ class MapHandler(ApiHandler):
                 width=region[2],
                 height=region[3],
             ).map
-            trajectory = self.context.trajectory(name, version) if form == "png" else None
+            trajectory = None
+            if form == "png":
+                path = bridge.call_server("get_map_trajectory", map_name=name, version=version).path
+                trajectory = path_trajectory(path) if path.poses else None
             return encode_map(grid, form, trajectory)
 
         body = await self.blocking(
@@ -460,17 +469,15 @@ class MapLocalizeHandler(MessageBodyHandler):
 
 
 class JobsHandler(ApiHandler):
-    def get(self) -> None:
-        jobs = self.context.bridge.jobs_seen()
-        self.write_json({"jobs": [message_to_json(status) for status in jobs]})
+    async def get(self) -> None:
+        response = await self.blocking(self.context.bridge.call_server, "list_jobs")
+        self.write_json({"jobs": [self.message_json(status) for status in response.jobs]})
 
 
 class JobHandler(ApiHandler):
     async def get(self, job_id: str) -> None:
-        bridge = self.context.bridge
-        response = await self.blocking(bridge.call_server, "job_status", job_id=job_id)
-        bridge.remember_job(response.status)
-        self.write_json(message_to_json(response.status))
+        response = await self.blocking(self.context.bridge.call_server, "job_status", job_id=job_id)
+        self.write_json(self.message_json(response.status))
 
 
 # ---- ROS services and topics, generically -------------------------------------------------------

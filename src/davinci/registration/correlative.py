@@ -35,7 +35,7 @@ from numba import njit
 from scipy import ndimage
 
 from davinci.maps.occupancy_map import UNKNOWN, OccupancyMap
-from davinci.slam.likelihood_field import beam_returns
+from davinci.slam.raycast import beam_returns
 
 OCCUPIED_PERCENT = 65
 """Cells above map_server's default occupied_thresh (0.65) are obstacles."""
@@ -87,17 +87,17 @@ class MatcherTuning:
     """Radians between leaf headings; 0: half a cell of motion at the 95th percentile range."""
     min_points: int = 20
     """Fewer returns than this are too few to say anything."""
-    search_min_score: float = 0.8
-    """The least score on the search lattice's field worth following (at least ``min_score``).
-    Intel's right matches score 0.84-0.99 there; the bound matters for speed: a scan that fits
-    nowhere makes the search visit every node that bounds above it."""
-    max_nodes: int = 2_000_000
-    """Nodes the search may bound (about a second) before it gives up: a request is bounded."""
-    max_see_through: float = 0.3
-    """A match is refused when more than this fraction of its beams, cast from the points'
-    frame origin, would have gone through a wall to reach their point: a wrong place (or another
-    building) fits the points to some walls while its beams cross others. Intel's right matches
-    stay below 0.25 (glass, clutter and moved furniture), a scan of Freiburg 079 above 0.35."""
+    search_min_score: float = 0.0
+    """The least score on the search lattice's field worth following (at least ``min_score``):
+    the bound matters for speed, since points that fit nowhere make the search visit every node
+    that bounds above it. 0: ``min_score`` itself."""
+    max_nodes: int = 50_000_000
+    """Nodes the search may bound before it gives up (None): every query is bounded."""
+    max_see_through: float = 1.0
+    """Refuse a match when more than this fraction of its beams, cast from the points' frame
+    origin, would have gone through a wall to reach their point: a wrong place (or another
+    building) fits the points to some walls while its beams cross others. Only for points all
+    seen from that origin (one scan, see SCAN_TUNING); 1: no check (a submap of several scans)."""
     see_through_margin: float = 0.2
     """Metres before a point where a wall is its own (not crossed)."""
 
@@ -128,7 +128,7 @@ def scan_points(
     """The returns of a scan as (N, 2) points in the robot's base frame.
 
     ``laser_offset`` is the laser's pose (x, y, theta) in the base frame; beams without a return
-    (see davinci.slam.likelihood_field.beam_returns) are left out.
+    (see davinci.slam.raycast.beam_returns) are left out.
     """
     ranges = np.asarray(ranges, dtype=np.float64)
     angles = np.asarray(angles, dtype=np.float64)
@@ -157,6 +157,14 @@ def block_any(mask: np.ndarray, factor: int) -> np.ndarray:
     padded = np.zeros((height, width), bool)
     padded[: mask.shape[0], : mask.shape[1]] = mask
     return padded.reshape(height // factor, factor, width // factor, factor).any(axis=(1, 3))
+
+
+SCAN_TUNING = {"search_min_score": 0.8, "max_nodes": 2_000_000, "max_see_through": 0.3}
+"""Tuning for one laser scan, as localization uses it. Intel's right matches score 0.84-0.99 on
+the search lattice (so 0.8 cuts the search of a scan that fits nowhere: Freiburg 079 scans on
+Intel from 2.5-28 s to 0.4-1.3 s, within the budget of about a second), and their beams cross
+walls for at most 25 % of them (glass, clutter, moved furniture), those of Freiburg scans placed
+on Intel for more than 35 %."""
 
 
 class GlobalMatcher:

@@ -24,13 +24,11 @@ from nav_msgs.msg import Odometry
 from sensor_msgs.msg import LaserScan
 from tf2_msgs.msg import TFMessage
 
-from davinci.eval.poses import relative_poses
 from davinci.io.stream import interpolate_poses
-from davinci.proxies.ros_messages import frame_names, topic, yaw_quaternion
-from davinci.ros.convert import yaw_of
+from davinci.ros.convert import frame_names, topic, yaw_of, yaw_quaternion
 from davinci.ros.params import float_list
-from davinci.slam.raycast import laser_poses_of
 from davinci.srv import Localize, LocalizeRequest
+from davinci.team.se2 import compose, inverse
 
 ODOMETRY_KEPT = 2000
 """Odometry messages buffered to look up the pose at a scan's stamp (tens of seconds)."""
@@ -40,8 +38,7 @@ WAIT_S = 30.0
 
 def odom_in_map(base_in_map: np.ndarray, base_in_odom: np.ndarray) -> np.ndarray:
     """The odom frame's pose in the map frame: ``map_T_base (+) (odom_T_base)^-1``."""
-    odom_from_base = relative_poses(base_in_odom[None], np.zeros((1, 3)))[0]
-    return laser_poses_of(base_in_map[None], odom_from_base)[0]
+    return compose(base_in_map, inverse(base_in_odom))
 
 
 class Odometry2D:

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from davinci.registration import GlobalMatcher, Match, scan_points
+from davinci.registration import SCAN_TUNING, GlobalMatcher, Match, scan_points
 from davinci.server.maps import MapRegistry, MapVersion
 
 MAX_BEAMS = 8192
@@ -105,7 +105,7 @@ class Localizer:
                 self._matchers.move_to_end(key)
                 return self._matchers[key]
             try:
-                matcher = GlobalMatcher(self.registry.load(version))
+                matcher = GlobalMatcher(self.registry.load(version), **SCAN_TUNING)
             except ValueError as error:
                 raise LocalizationError(
                     f"map {version.name} version {version.version} cannot be matched: {error}"

@@ -1,67 +1,53 @@
-"""Occupancy grid mapping with known poses (Probabilistic Robotics Table 9.1): no particles.
+"""Occupancy grid mapping with known poses (Probabilistic Robotics Table 9.1).
 
-Given where every scan was taken (a reference trajectory, or the poses a pose graph optimised),
-the map is the log-odds sum of the inverse sensor model over all scans, exactly as one FastSLAM
-particle builds its own map (davinci.slam.occupancy), so it matches the maps SLAM serves.
+FastSLAM maps every particle while it localizes; once the poses are known (a team's optimised
+trajectories, a reference path) the map is this: each scan integrated at its pose with the same
+inverse sensor model as the particles' maps (:mod:`davinci.slam.occupancy`). A particle's map is
+its scans integrated along its own path, so re-rendering a run from its trajectory gives back the
+selected particle's map cell for cell.
 """
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 
 from davinci.io import ScanStream
-from davinci.maps import OccupancyMap
 from davinci.slam.config import SlamConfig
-from davinci.slam.grid import LOG_ODDS, LOG_ODDS_SCALE, TILE, GridGeometry, to_fixed_log_odds
-from davinci.slam.likelihood_field import beam_returns
-from davinci.slam.occupancy import integrate_scans
-from davinci.slam.raycast import beam_endpoints, laser_poses_of, ray_buffer
+from davinci.slam.grid import LOG_ODDS, GridGeometry
+from davinci.slam.island import Island, IslandFilter
 from davinci.slam.tiles import ParticleMaps
 
 
 def map_with_known_poses(
-    stream: ScanStream, poses: np.ndarray, config: SlamConfig | None = None
-) -> OccupancyMap:
-    """The occupancy map of ``stream``'s scans taken at ``poses`` (N, 3) of base_link.
+    batches: Sequence[tuple[ScanStream, np.ndarray]],
+    config: SlamConfig,
+    lattice: GridGeometry | None = None,
+) -> tuple[np.ndarray, GridGeometry]:
+    """The map of every ``(stream, poses)`` batch, ``poses`` (N, 3) the base pose of each scan.
 
-    ``config`` gives the resolution, the inverse sensor model and the range cap (SlamConfig's
-    defaults when None).
+    Returns the (H, W) int8 log-odds (in 1/LOG_ODDS_SCALE) and the grid's geometry. ``lattice``
+    is a grid to start from: its origin and resolution fix where the cell boundaries lie (another
+    map's, to compare or merge the two cell by cell); the grid grows by whole tiles as needed.
     """
-    config = config or SlamConfig()
-    poses = np.asarray(poses, dtype=np.float64).reshape(-1, 3)
-    if len(poses) != len(stream) or len(stream) == 0:
-        raise ValueError(f"need one pose per scan: {len(poses)} poses for {len(stream)} scans")
-    laser_poses = laser_poses_of(poses, stream.laser_offset)
-    points = [laser_poses[:, :2]]
-    for scan, laser_pose in zip(stream, laser_poses, strict=True):
-        returns = beam_returns(scan.ranges, stream.max_range, config.range_cap)
-        points.append(beam_endpoints(laser_pose[None], scan.ranges[returns], scan.angles[returns]))
-    start = GridGeometry.centred(*poses[0, :2], config.resolution, TILE, TILE)
-    geometry = start.grown_to_cover(np.concatenate(points))
-    maps = ParticleMaps.empty(1, geometry)
-    maps.reserve(maps.tables[0].size)
-    lattice = np.array(geometry.to_list())
-    cells = ray_buffer(config.range_cap, config.resolution)
-    hit, miss = to_fixed_log_odds(config.log_odds_hit), to_fixed_log_odds(config.log_odds_miss)
-    limit = to_fixed_log_odds(config.log_odds_limit)
-    for scan, laser_pose in zip(stream, laser_poses, strict=True):
-        integrate_scans(
-            maps.tables,
-            maps.tiles,
-            maps.references,
-            maps.pool,
-            lattice,
-            laser_pose[None],
-            scan.ranges,
-            scan.angles,
-            stream.max_range,
-            config.range_cap,
-            hit,
-            miss,
-            limit,
-            cells,
-        )
-    log_odds = maps.dense(0, geometry)[:, :, LOG_ODDS].astype(np.float64) / LOG_ODDS_SCALE
-    return OccupancyMap.from_log_odds(
-        log_odds, geometry.resolution, (geometry.origin_x, geometry.origin_y, 0.0)
-    )
+    island = Island.starting_at(np.zeros(3), 1)
+    if lattice is not None:
+        island.geometry = lattice
+        island.maps = ParticleMaps.empty(1, lattice)
+    unused = np.random.default_rng(0)  # mapping samples nothing
+    for stream, poses in batches:
+        poses = np.asarray(poses, dtype=np.float64)
+        if poses.shape != (len(stream), 3):
+            raise ValueError(
+                f"{stream.source}: {len(stream)} scans need (N, 3) poses, got {poses.shape}"
+            )
+        mapper = IslandFilter(island, config, stream.max_range, stream.laser_offset, unused)
+        for scan, pose in zip(stream, poses, strict=True):
+            island.poses[0] = pose
+            if island.geometry is None:
+                mapper.start_maps(scan)
+            mapper.update_maps(scan)
+    if island.geometry is None:
+        raise ValueError("no scans to map")
+    return island.maps.dense(0, island.geometry)[..., LOG_ODDS], island.geometry
