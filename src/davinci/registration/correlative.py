@@ -223,7 +223,8 @@ class GlobalMatcher:
         min_score: float = 0.6,
     ) -> Match | None:
         """The pose of the points' frame in the map, or None if no pose scores ``min_score`` or
-        the best is ambiguous (a distinct pose nearly as good) or its beams cross walls.
+        the best is ambiguous (a distinct pose nearly as good) or, past max_see_through, its beams
+        cross walls.
 
         ``points``: (N, 2) in the robot's frame. ``hint``: (pose (3,), linear window m, angular
         window rad): search only within those of the pose; None: the whole map, every heading.
