@@ -16,6 +16,7 @@ BENCHMARKS = [
     "davinci.bench.http",
     "davinci.bench.hadoop",
     "davinci.bench.localization",
+    "davinci.bench.planning",
 ]
 """Modules with ``run() -> str`` (a markdown section starting ``## Title``); other areas add theirs
 here."""
