@@ -15,6 +15,7 @@ BENCHMARKS = [
     "davinci.bench.slam",
     "davinci.bench.http",
     "davinci.bench.hadoop",
+    "davinci.bench.localization",
     "davinci.bench.planning",
     "davinci.bench.team",
 ]

@@ -17,6 +17,7 @@ DEFAULT_SERVICES: dict[str, str] = {
     "/davinci/list_jobs": READ,
     "/davinci/get_map_trajectory": READ,
     "/davinci/static_map": READ,
+    "/davinci/localize": READ,
     "/davinci/make_plan": READ,
     "/davinci/make_plans": READ,
 }

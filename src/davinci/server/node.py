@@ -2,6 +2,11 @@
 
 Services: ``/davinci/build_map``, ``/davinci/job_status``, ``/davinci/get_map_section``,
 ``/davinci/list_maps``, ``/davinci/list_bags``, ``/davinci/list_jobs``,
+``/davinci/get_map_trajectory``, ``/davinci/localize`` (a scan's pose on a map) and the standard
+``/davinci/static_map``
+(nav_msgs/GetMap, so map_server clients work unchanged). Topics: ``/davinci/jobs`` (JobStatus on
+every change), latched ``/davinci/map`` and ``/davinci/map_metadata`` (the latest map),
+latched ``/davinci/map_updated`` (MapInfo of each new version).
 ``/davinci/get_map_trajectory``, the standard ``/davinci/static_map`` (nav_msgs/GetMap, so
 map_server clients work unchanged), and ``/davinci/make_plan`` / ``/davinci/make_plans`` (global
 plans, davinci.server.planning_node). Topics: ``/davinci/jobs`` (JobStatus on every change),
@@ -26,15 +31,18 @@ from davinci.msg import JobStatus, MapInfo
 from davinci.ros.convert import (
     bag_info_message,
     job_status_message,
+    laser_scan_arrays,
     map_info_message,
     map_metadata,
     occupancy_grid,
+    pose_with_covariance,
     trajectory_path,
 )
 from davinci.ros.params import float_list, open_store_from_params, robot_list
 from davinci.server.building import build_map_files
 from davinci.server.core import DavinciServer, MapDefaults, RequestError, ServerConfig
 from davinci.server.jobs import Job
+from davinci.server.localization import Hint
 from davinci.server.maps import MapVersion
 from davinci.server.planning_node import PlanningServices, planning_config_from_params
 from davinci.srv import (
@@ -52,7 +60,12 @@ from davinci.srv import (
     ListJobsResponse,
     ListMaps,
     ListMapsResponse,
+    Localize,
+    LocalizeResponse,
 )
+
+NOT_LOCALIZED = "not localized"
+"""How a /davinci/localize answer without a pose begins (the gateway tells it from bad requests)."""
 
 
 def answers_errors(response_type: type) -> Callable:
@@ -96,6 +109,7 @@ class ServerNode:
         rospy.Service("/davinci/list_jobs", ListJobs, self.list_jobs)
         rospy.Service("/davinci/get_map_trajectory", GetMapTrajectory, self.get_map_trajectory)
         rospy.Service("/davinci/static_map", GetMap, self.static_map)
+        rospy.Service("/davinci/localize", Localize, self.localize)
         PlanningServices(self.server, planning_config_from_params())
         if self.server.config.rebuild_after_s > 0:
             rospy.Timer(rospy.Duration(min(10.0, self.server.config.rebuild_after_s)), self._tick)
@@ -177,6 +191,43 @@ class ServerNode:
             message=f"map {version.name} version {version.version}: {len(poses)} pose(s)",
             version=version.version,
             path=trajectory_path(poses),
+        )
+
+    @answers_errors(LocalizeResponse)
+    def localize(self, request) -> LocalizeResponse:
+        scan, offset = request.scan, request.laser_offset
+        ranges, angles = laser_scan_arrays(scan)
+        hint = None
+        if request.use_hint:
+            hint = Hint(
+                request.hint.x,
+                request.hint.y,
+                request.hint.theta,
+                request.linear_window,
+                request.angular_window,
+            )
+        version, match = self.server.localize(
+            request.map, ranges, angles, scan.range_max, (offset.x, offset.y, offset.theta), hint
+        )
+        where = f"map {version.name} version {version.version}"
+        if match is None:
+            searched = "near the hint" if hint else "anywhere on it"
+            return LocalizeResponse(
+                success=False,
+                message=f"{NOT_LOCALIZED}: no pose {searched} fits the scan on {where} "
+                "(too few returns on its walls, several places alike, or beams through walls)",
+                map_name=version.name,
+                map_version=version.version,
+            )
+        x, y, theta = match.pose
+        return LocalizeResponse(
+            success=True,
+            message=f"localized on {where} at ({x:.3f}, {y:.3f}, {theta:.3f}), "
+            f"score {match.score:.3f}",
+            pose=pose_with_covariance(match.pose, match.covariance, scan.header.stamp),
+            score=match.score,
+            map_name=version.name,
+            map_version=version.version,
         )
 
     def static_map(self, request) -> GetMapResponse:
