@@ -86,7 +86,7 @@ def test_a_batch_refines_a_served_version_and_records_its_lineage(server) -> Non
     [
         ("nomap", r"no map named 'nomap'"),
         ("intel@7", r"map 'intel' has no version 7"),
-        ("intel@x", r"base_map must be NAME or NAME@VERSION, got 'intel@x'"),
+        ("intel@x", r"invalid map version in 'intel@x': use NAME@N"),
     ],
 )
 def test_a_missing_base_map_is_refused_before_any_work(server, base_map, message) -> None:

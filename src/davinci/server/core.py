@@ -126,7 +126,7 @@ class DavinciServer:
         for its latest version or ``NAME@VERSION``) is a served version the bags refine, and the
         map it is a new version of unless ``map_name`` says otherwise.
         """
-        base = self.parse_base_map(base_map) if base_map else None
+        base = self.version_of(base_map) if base_map else None
         map_name = map_name or (base.name if base is not None else self.config.default_map)
         self._check_name("map", map_name)
         robots = list(robots) or ([] if bag_ids else list(self.config.robots))
@@ -162,12 +162,13 @@ class DavinciServer:
         self._last_build[map_name] = time.time()
         return self.jobs.submit(map_name, request)
 
-    def parse_base_map(self, base_map: str) -> MapVersion:
-        """The served version ``NAME`` (latest) or ``NAME@VERSION`` names."""
-        name, _, number = base_map.partition("@")
-        if number and not number.isdigit():
-            raise RequestError(f"base_map must be NAME or NAME@VERSION, got {base_map!r}")
-        return self.map_version(name, int(number or 0))
+    def version_of(self, map_ref: str) -> MapVersion:
+        """The served version ``NAME`` (its latest) or ``NAME@VERSION`` names."""
+        try:
+            name, number = parse_map_ref(map_ref)
+        except ValueError as error:
+            raise RequestError(str(error)) from None
+        return self.map_version(name, number)
 
     def job_status(self, job_id: str) -> Job:
         job = self.jobs.get(job_id)
@@ -226,11 +227,7 @@ class DavinciServer:
     ) -> tuple[MapVersion, Match | None]:
         """Where a scan fits map ``map_ref`` (NAME or NAME@VERSION; empty: the default map):
         the version matched and the match, None when the scan does not say where it is."""
-        try:
-            name, number = parse_map_ref(map_ref)
-        except ValueError as error:
-            raise RequestError(str(error)) from None
-        version = self.map_version(name, number)
+        version = self.version_of(map_ref)
         try:
             match = self.localizer.localize(version, ranges, angles, max_range, laser_offset, hint)
         except LocalizationError as error:
