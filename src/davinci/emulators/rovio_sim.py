@@ -32,6 +32,9 @@ DRIVE_DIRECTIONS = {
     17: (0.0, 0.0, 1.0),  # rotate left by 20 degrees
     18: (0.0, 0.0, -1.0),  # rotate right by 20 degrees
 }
+# GetReport "flags" bits (Rovio API specification): home position, obstacle seen by the front IR
+# sensor, IR detector on.
+FLAG_HOME, FLAG_OBSTACLE, FLAG_IR_ON = 0x1, 0x2, 0x4
 TURNS_BY_20_DEGREES = (17, 18)
 STOP = 0
 # Head up, down and middle (codes 11, 12, 13) and the head position GetMCUReport then reports.
@@ -78,6 +81,8 @@ class RovioSimulation:
     battery: int = 120
     charging: int = 0
     head_position: int = 135
+    obstacle: bool = False
+    """Something in front of the IR sensor (tests raise it as a bump)."""
     _velocity: tuple[float, float, float] = (0.0, 0.0, 0.0)
     _moving_until: float = 0.0
     _time: float | None = None
@@ -136,7 +141,7 @@ class RovioSimulation:
             "resistance": 0,
             "sm": 15,
             "pp": 0,
-            "flags": "0005",
+            "flags": f"{FLAG_HOME | FLAG_IR_ON | (FLAG_OBSTACLE if self.obstacle else 0):04X}",
             "brightness": 6,
             "resolution": 1,
             "video_compression": 1,

@@ -17,6 +17,9 @@ DEFAULT_SERVICES: dict[str, str] = {
     "/davinci/list_jobs": READ,
     "/davinci/get_map_trajectory": READ,
     "/davinci/static_map": READ,
+    "/davinci/localize": READ,
+    "/davinci/make_plan": READ,
+    "/davinci/make_plans": READ,
 }
 # Latched topics readable through GET /api/v1/topics/{topic}.
 DEFAULT_TOPICS: tuple[str, ...] = ("/davinci/map", "/davinci/map_metadata", "/davinci/map_updated")

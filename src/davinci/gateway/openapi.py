@@ -13,6 +13,8 @@ ERROR_STATUSES = {
     "403": "The token lacks the scope or robot",
     "404": "No such resource",
     "429": "Rate limit exceeded (see Retry-After)",
+    "422": "No plan (the reason says why: start_in_collision, goal_unreachable, ...), or a scan "
+    "that does not say where the robot is on the map",
     "503": "The ROS service or the store is unavailable",
 }
 
@@ -54,6 +56,7 @@ TIME = {
     "description": "seconds since the epoch (0 = unbounded)",
 }
 ROS_MESSAGE = {"type": "object", "description": "a ROS message in rosbridge JSON"}
+POINT = {"type": "array", "items": {"type": "number"}, "minItems": 2, "maxItems": 3}
 MAP_QUERY = [
     _query(
         "version",
@@ -112,6 +115,41 @@ SCHEMAS: dict[str, Any] = {
             "map_version": {"type": "integer"},
         },
     },
+    "PlanRequest": {
+        "type": "object",
+        "description": "one plan (start and goal) or a batch (plans); points in map-frame metres",
+        "properties": {
+            "start": POINT,
+            "goal": POINT,
+            "tolerance": {"type": "number", "minimum": 0, "maximum": 100},
+            "robot": NAME,
+            "radius": {"type": "number", "minimum": 0, "maximum": 5},
+            "allow_unknown": {"type": "boolean"},
+            "version": {"type": "integer", "minimum": 0, "maximum": 4294967295},
+            "plans": {
+                "type": "array",
+                "minItems": 1,
+                "maxItems": 200,
+                "items": {
+                    "type": "object",
+                    "required": ["start", "goal"],
+                    "properties": {"robot": NAME, "start": POINT, "goal": POINT},
+                },
+            },
+        },
+    },
+    "Plan": {
+        "type": "object",
+        "description": "a plan ([[x, y, yaw], ...] in path), or with plans: one answer each",
+        "properties": {
+            "map": {"type": "string"},
+            "version": {"type": "integer"},
+            "frame_id": {"type": "string"},
+            "length": {"type": "number"},
+            "path": {"type": "array", "items": {"type": "array", "items": {"type": "number"}}},
+            "plans": {"type": "array", "items": {"type": "object"}},
+        },
+    },
     "BuildRequest": {
         "type": "object",
         "description": "davinci/BuildMap request fields (map_name comes from the path)",
@@ -126,6 +164,45 @@ SCHEMAS: dict[str, Any] = {
             "passes": {"type": "integer", "minimum": 0, "maximum": 4294967295},
             "tasks": {"type": "integer", "minimum": 0, "maximum": 4294967295},
             "seed": {"type": "integer"},
+        },
+    },
+    "Pose2D": {
+        "type": "object",
+        "additionalProperties": False,
+        "properties": {
+            "x": {"type": "number"},
+            "y": {"type": "number"},
+            "theta": {"type": "number"},
+        },
+    },
+    "LocalizeRequest": {
+        "type": "object",
+        "description": "davinci/Localize request fields (the map comes from the path)",
+        "additionalProperties": False,
+        "required": ["scan"],
+        "properties": {
+            "scan": {
+                "type": "object",
+                "description": "sensor_msgs/LaserScan in rosbridge JSON (at most 8192 beams)",
+            },
+            "laser_offset": {"$ref": "#/components/schemas/Pose2D"},
+            "use_hint": {"type": "boolean"},
+            "hint": {"$ref": "#/components/schemas/Pose2D"},
+            "linear_window": {"type": "number", "minimum": 0, "maximum": 100},
+            "angular_window": {"type": "number", "minimum": 0, "maximum": 3.141592653589793},
+        },
+    },
+    "Localized": {
+        "type": "object",
+        "description": "davinci/Localize response in rosbridge JSON",
+        "required": ["success", "pose", "score"],
+        "properties": {
+            "success": {"type": "boolean"},
+            "message": {"type": "string"},
+            "pose": {"type": "object", "description": "geometry_msgs/PoseWithCovarianceStamped"},
+            "score": {"type": "number"},
+            "map_name": {"type": "string"},
+            "map_version": {"type": "integer"},
         },
     },
     "RosTime": {
@@ -282,6 +359,37 @@ def openapi_document(services: dict[str, str], topics: tuple[str, ...]) -> dict[
                         }
                     },
                     "404",
+                    "503",
+                ),
+            }
+        },
+        f"{API_PREFIX}/maps/{{name}}/localize": {
+            "post": {
+                "summary": "Where a robot is on a map, from one laser scan (no hint needed)",
+                "parameters": [_path("name", NAME), MAP_QUERY[0]],
+                "requestBody": {"required": True, **_json(_ref("LocalizeRequest"))},
+                "responses": _responses(
+                    {
+                        "200": {
+                            "description": "the pose in the map frame",
+                            **_json(_ref("Localized")),
+                        }
+                    },
+                    "404",
+                    "422",
+                    "503",
+                ),
+            }
+        },
+        f"{API_PREFIX}/maps/{{name}}/plan": {
+            "post": {
+                "summary": "Global plan(s) on a map for a robot's footprint (read scope)",
+                "parameters": [_path("name", NAME)],
+                "requestBody": {"required": True, **_json(_ref("PlanRequest"))},
+                "responses": _responses(
+                    {"200": {"description": "planned", **_json(_ref("Plan"))}},
+                    "404",
+                    "422",
                     "503",
                 ),
             }

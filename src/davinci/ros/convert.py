@@ -18,7 +18,16 @@ from typing import Any
 
 import genpy
 import numpy as np
-from geometry_msgs.msg import Point, Pose, Pose2D, PoseStamped, Quaternion, TransformStamped
+from geometry_msgs.msg import (
+    Point,
+    Pose,
+    Pose2D,
+    PoseStamped,
+    PoseWithCovariance,
+    PoseWithCovarianceStamped,
+    Quaternion,
+    TransformStamped,
+)
 from nav_msgs.msg import MapMetaData, OccupancyGrid, Odometry, Path
 from sensor_msgs.msg import BatteryState, CompressedImage
 from std_msgs.msg import Header
@@ -64,6 +73,31 @@ def yaw_of(quaternion: Quaternion) -> float:
     return quaternion_to_yaw(q.x, q.y, q.z, q.w)
 
 
+# ---- localization ------------------------------------------------------------------------------
+
+
+def pose_with_covariance(
+    pose: np.ndarray, covariance: np.ndarray, stamp: genpy.Time, frame_id: str = "map"
+) -> PoseWithCovarianceStamped:
+    """A planar pose (x, y, theta) and its (3, 3) covariance as the 6 x 6 (x y z roll pitch yaw)
+    of geometry_msgs/PoseWithCovariance, z, roll and pitch left at zero."""
+    full = np.zeros((6, 6))
+    planar = [0, 1, 5]
+    full[np.ix_(planar, planar)] = covariance
+    return PoseWithCovarianceStamped(
+        header=Header(stamp=stamp, frame_id=frame_id),
+        pose=PoseWithCovariance(pose=pose_from_xy_yaw(*pose), covariance=full.ravel().tolist()),
+    )
+
+
+def laser_scan_arrays(scan: Any) -> tuple[np.ndarray, np.ndarray]:
+    """(ranges, angles) of a sensor_msgs/LaserScan; readings below range_min are invalid (no
+    return), so they become inf as readings beyond range_max are."""
+    ranges = np.asarray(scan.ranges, dtype=np.float64)
+    angles = scan.angle_min + scan.angle_increment * np.arange(len(ranges))
+    return np.where(ranges < scan.range_min, np.inf, ranges), angles
+
+
 # ---- maps --------------------------------------------------------------------------------------
 
 
@@ -105,6 +139,30 @@ def trajectory_path(poses: np.ndarray, frame_id: str = "map") -> Path:
     ]
     stamp = ros_time(float(poses[-1][0])) if len(poses) else genpy.Time()
     return Path(header=Header(stamp=stamp, frame_id=frame_id), poses=stamped)
+
+
+def path_message(points: np.ndarray, final_yaw: float, stamp: float, frame_id: str = "map") -> Path:
+    """nav_msgs/Path through (N, 2) points, each pose facing the next one, the last ``final_yaw``
+    (the goal's heading, as navfn keeps it): a global plan."""
+    header = Header(stamp=ros_time(stamp), frame_id=frame_id)
+    points = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+    steps = np.diff(points, axis=0)
+    yaws = np.append(np.arctan2(steps[:, 1], steps[:, 0]), final_yaw)[: len(points)]
+    # Positional message constructors: a plan has one pose per cell, thousands in a batch.
+    poses = [
+        PoseStamped(header, Pose(Point(x, y, 0.0), Quaternion(0.0, 0.0, qz, qw)))
+        for (x, y), qz, qw in zip(
+            points.tolist(), np.sin(yaws / 2).tolist(), np.cos(yaws / 2).tolist(), strict=True
+        )
+    ]
+    return Path(header=header, poses=poses)
+
+
+def path_points(path: Path) -> np.ndarray:
+    """(N, 2) x, y of a nav_msgs/Path's poses."""
+    return np.array(
+        [(pose.pose.position.x, pose.pose.position.y) for pose in path.poses], dtype=np.float64
+    ).reshape(-1, 2)
 
 
 def path_trajectory(path: Path) -> np.ndarray:

@@ -24,8 +24,10 @@ from davinci.io.stream import concatenate_streams
 from davinci.io.trajectory import read_trajectory
 from davinci.maps import OccupancyMap
 from davinci.names import validate_name
+from davinci.registration import Match
 from davinci.server.jobs import Job, JobQueue
-from davinci.server.maps import MapRegistry, MapVersion
+from davinci.server.localization import Hint, LocalizationError, Localizer
+from davinci.server.maps import MapRegistry, MapVersion, parse_map_ref
 from davinci.slam.config import SlamConfig
 
 
@@ -91,6 +93,7 @@ class DavinciServer:
         state_dir = Path(config.state_dir)
         state_dir.mkdir(parents=True, exist_ok=True)
         self.maps = MapRegistry(state_dir / "maps", mirror=store)
+        self.localizer = Localizer(self.maps)
         self.jobs = JobQueue(
             self._run_job,
             state_dir / "jobs.json",
@@ -123,7 +126,7 @@ class DavinciServer:
         for its latest version or ``NAME@VERSION``) is a served version the bags refine, and the
         map it is a new version of unless ``map_name`` says otherwise.
         """
-        base = self.parse_base_map(base_map) if base_map else None
+        base = self.version_of(base_map) if base_map else None
         map_name = map_name or (base.name if base is not None else self.config.default_map)
         self._check_name("map", map_name)
         robots = list(robots) or ([] if bag_ids else list(self.config.robots))
@@ -159,12 +162,13 @@ class DavinciServer:
         self._last_build[map_name] = time.time()
         return self.jobs.submit(map_name, request)
 
-    def parse_base_map(self, base_map: str) -> MapVersion:
-        """The served version ``NAME`` (latest) or ``NAME@VERSION`` names."""
-        name, _, number = base_map.partition("@")
-        if number and not number.isdigit():
-            raise RequestError(f"base_map must be NAME or NAME@VERSION, got {base_map!r}")
-        return self.map_version(name, int(number or 0))
+    def version_of(self, map_ref: str) -> MapVersion:
+        """The served version ``NAME`` (its latest) or ``NAME@VERSION`` names."""
+        try:
+            name, number = parse_map_ref(map_ref)
+        except ValueError as error:
+            raise RequestError(str(error)) from None
+        return self.map_version(name, number)
 
     def job_status(self, job_id: str) -> Job:
         job = self.jobs.get(job_id)
@@ -211,6 +215,24 @@ class DavinciServer:
             return self.maps.get(map_name, version)
         except KeyError as error:
             raise RequestError(error.args[0]) from None
+
+    def localize(
+        self,
+        map_ref: str,
+        ranges: Sequence[float],
+        angles: Sequence[float],
+        max_range: float,
+        laser_offset: tuple[float, float, float] = (0.0, 0.0, 0.0),
+        hint: Hint | None = None,
+    ) -> tuple[MapVersion, Match | None]:
+        """Where a scan fits map ``map_ref`` (NAME or NAME@VERSION; empty: the default map):
+        the version matched and the match, None when the scan does not say where it is."""
+        version = self.version_of(map_ref)
+        try:
+            match = self.localizer.localize(version, ranges, angles, max_range, laser_offset, hint)
+        except LocalizationError as error:
+            raise RequestError(str(error)) from None
+        return version, match
 
     def list_maps(self, map_name: str = "") -> list[MapVersion]:
         if map_name:
