@@ -22,6 +22,7 @@ import os
 import subprocess
 import sys
 import tarfile
+from importlib.metadata import packages_distributions
 from pathlib import Path
 
 import davinci
@@ -31,7 +32,7 @@ TASK_PYTHON = "python3"
 """The interpreter a task runs: the node's own, found on the NodeManager's PATH."""
 TASK_MODULES = ("davinci.hadoop.fastslam_job", "davinci.io.bag", "davinci.io.carmen")
 """What a map or reduce task imports, lazily imported readers included."""
-SKIPPED_PARTS = {"__pycache__", "tests", "testing"}
+SKIPPED_PARTS = {"__pycache__", "tests"}
 
 _IMPORTED = """
 import importlib, json, sys
@@ -49,6 +50,7 @@ def installed_roots(modules: tuple[str, ...] = TASK_MODULES) -> list[Path]:
             [sys.executable, "-c", _IMPORTED, *modules], capture_output=True, text=True, check=True
         ).stdout
     )
+    distributions = packages_distributions()
     roots: set[Path] = set()
     for name, file in loaded.items():
         path = Path(file)
@@ -57,7 +59,9 @@ def installed_roots(modules: tuple[str, ...] = TASK_MODULES) -> list[Path]:
             if parent.name in ("site-packages", "dist-packages") and top != "davinci":
                 first = path.relative_to(parent).parts[0]
                 roots.add(parent / first)
-                roots.update(parent.glob(f"{top}.libs"))  # auditwheel's bundled libraries
+                # auditwheel's bundled libraries, named after the distribution (PIL: pillow.libs)
+                for dist in {top, *distributions.get(top, [])}:
+                    roots.update(p for p in parent.glob("*.libs") if p.stem.lower() == dist.lower())
                 break
     return sorted(roots)
 
