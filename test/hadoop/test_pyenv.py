@@ -17,7 +17,7 @@ def test_the_packed_environment_alone_imports_the_task_modules(tmp_path: Path) -
     assert packed_environment(tmp_path / "cache") == archive  # unchanged: not packed again
     unpacked = tmp_path / "container" / "pyenv"
     with tarfile.open(archive) as tar:
-        tar.extractall(unpacked, filter="data")
+        tar.extractall(unpacked)  # our own archive (Python 3.11.2 has no extraction filters)
     probe = (
         "import importlib, sys\n"
         "for name in sys.argv[1:]:\n"
