@@ -14,7 +14,7 @@
   <arg name="mode" default="rbpf"/>
   <arg name="tasks" default="1" doc="map tasks (particle islands) per pass: 1 keeps all particles resampling together (the local backend threads it over the cores); more spread a run over a cluster"/>
   <arg name="passes" default="1"/>
-  <arg name="resolution" default="0.05" doc="map resolution, m/cell"/>
+  <arg name="resolution" default="" doc="map resolution, m/cell; empty: the engine's default (0.05)"/>
   <arg name="odometry_noise" default="" doc="motion model variances alpha1..alpha4 (Probabilistic Robotics Table 5.6), e.g. '0.01 0.0025 0.0025 0.01'; empty: the engine's default"/>
   <arg name="split_duration" default="60" doc="seconds per recorded bag"/>
   <arg name="split_size_mb" default="256"/>

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import io
 import json
+import subprocess
 import threading
 import time
 import zipfile
@@ -12,11 +13,16 @@ import numpy as np
 import pytest
 from nav_msgs.msg import OccupancyGrid
 from PIL import Image
+from testpaths import INTEL_LOG
 
 from davinci.gateway.map_formats import BodyCache, encode_map
 from davinci.gateway.message_conversion import binary_to_message
+from davinci.io import open_scan_stream
+from davinci.io.carmen import write_carmen
+from davinci.io.trajectory import read_trajectory
 from davinci.maps import OccupancyMap, read_map_server
 from davinci.ros.convert import occupancy_grid
+from davinci.server.maps import MapRegistry
 
 
 @pytest.fixture
@@ -87,3 +93,22 @@ def test_cache_drops_least_recently_used_beyond_its_size():
     cache.get_or_make("c", lambda: b"cccc")  # 12 bytes: b goes
     assert cache.get_or_make("a", lambda: b"miss") == b"aaaa"
     assert cache.get_or_make("b", lambda: b"made") == b"made"
+
+
+def test_davinci_maps_png_is_the_served_png(tmp_path):
+    """map.png of `davinci map` and the PNG the server serves (the web page's thumbnail is that
+    URL) show the same map, pixel for pixel, trajectory and all."""
+    log = tmp_path / "intel-head.clf"
+    write_carmen(log, open_scan_stream(INTEL_LOG)[:60])
+    out = tmp_path / "run"
+    command = ["davinci", "map", str(log), "-o", str(out), "--particles", "3"]
+    subprocess.run([*command, "--resolution", "0.1", "--seed", "1"], check=True, timeout=600)
+    registry = MapRegistry(tmp_path / "maps")
+    version = registry.publish("building", out, "job-1", ["robot1"])
+    served = occupancy_grid(registry.load(version), 1_700_000_000.0)
+    trajectory = read_trajectory(registry.directory(version) / "trajectory.txt")
+    body = encode_map(served, "png", trajectory)
+    written = np.asarray(Image.open(out / "map.png").convert("RGB"))
+    np.testing.assert_array_equal(np.asarray(Image.open(io.BytesIO(body)).convert("RGB")), written)
+    shades = set(np.unique(written[(written[..., 0] == written[..., 1])][:, 0]))
+    assert shades == {0, 205, 255}  # free, unknown and occupied only, as map_server loads it

@@ -21,8 +21,9 @@ from davinci.pipeline.single import MappingResult, run_mapping
 from davinci.sim import simulate
 from davinci.slam.config import SlamConfig
 
-TWO_PASSES = SlamConfig(particles=8, tasks=2, passes=2, seed=3)
-ONE_PASS = SlamConfig(particles=6, tasks=3, passes=1, seed=5)
+# 0.10 m cells keep these runs quick (the default is 0.05 m).
+TWO_PASSES = SlamConfig(particles=8, tasks=2, passes=2, seed=3, resolution=0.1)
+ONE_PASS = SlamConfig(particles=6, tasks=3, passes=1, seed=5, resolution=0.1)
 
 
 @pytest.fixture(scope="module")
@@ -100,6 +101,7 @@ def test_cli_maps_a_local_file_and_an_hdfs_url_and_publishes_to_hdfs(
 ) -> None:
     env = dict(hadoop_cluster.client_env(), DAVINCI_HADOOP_STATE=str(hadoop_cluster.state_dir))
     common = ["--backend", "hadoop", "--particles", "6", "--tasks", "3", "--seed", "5"]
+    common += ["--resolution", "0.1"]
     first = davinci(env, "map", str(simulated_bag), "-o", str(tmp_path / "a"), *common)
     assert first.returncode == 0, first.stderr
     published = next(line for line in first.stdout.splitlines() if line.startswith("hdfs: "))

@@ -36,8 +36,10 @@ def scan_into(
     cap: float = 30.0,
     limit: int = LIMIT,
     max_range: float = 80.0,
+    no_return_range: float | None = None,
 ) -> None:
-    """Map one scan from laser ``pose`` into every map of ``maps``."""
+    """Map one scan from laser ``pose`` into every map of ``maps``; a beam without a return
+    clears up to ``no_return_range`` (default: the cap)."""
     poses = np.tile(np.asarray(pose, dtype=np.float64), (len(maps), 1))
     maps.reserve(len(maps) * maps.tables[0].size)
     integrate_scans(
@@ -51,6 +53,7 @@ def scan_into(
         np.asarray(angles, dtype=np.float64),
         max_range,
         cap,
+        cap if no_return_range is None else no_return_range,
         HIT,
         MISS,
         limit,

@@ -39,12 +39,21 @@ def test_a_ray_leaving_the_grid_stops_at_the_border():
     assert not reached
 
 
-def scan_grid(*readings, max_range=80.0, cap=3.0):
+def scan_grid(*readings, max_range=80.0, cap=3.0, no_return_range=None):
     geometry = GridGeometry(0.0, 0.0, 0.1, 50, 50)
     maps = ParticleMaps.empty(1, geometry)
-    # Laser in the middle of cell (10, 25) looking along +x, one beam.
+    # Laser in the middle of cell (10, 25) looking along +x, the beams in turn.
     pose = np.array([1.05, 2.55, 0.0])
-    scan_into(maps, geometry, pose, readings, np.zeros(len(readings)), cap, max_range=max_range)
+    scan_into(
+        maps,
+        geometry,
+        pose,
+        readings,
+        np.zeros(len(readings)),
+        cap,
+        max_range=max_range,
+        no_return_range=no_return_range,
+    )
     cells = maps.dense(0, geometry)[25]
     return cells[:, LOG_ODDS], cells[:, HIT_X:]
 
@@ -68,6 +77,25 @@ def test_a_max_range_reading_clears_up_to_the_cap_and_marks_nothing():
     assert (row[10:41] == MISS).all()
     assert (row[41:] == 0).all()
     assert row.max() == 0
+
+
+def test_a_no_return_beam_clears_only_up_to_the_no_return_range():
+    row, _ = scan_grid(81.83, no_return_range=2.0)  # clear 2.0 m -> cells 10..30
+    assert (row[10:31] == MISS).all()
+    assert (row[31:] == 0).all()
+
+
+def test_a_no_return_beam_stops_before_a_known_obstacle():
+    row, offsets = scan_grid(1.02, 81.83)  # a wall at cell 20, then a beam without a return
+    assert (row[10:20] == 2 * MISS).all()
+    assert row[20] == HIT and offsets[20, 2] == 1
+    assert (row[21:] == 0).all()  # nothing painted free behind the wall
+
+
+def test_a_return_beyond_an_obstacle_still_clears_it():
+    row, _ = scan_grid(1.02, 2.02)  # the obstacle at cell 20 is gone: the map changes its mind
+    assert row[20] == HIT + MISS
+    assert (row[21:30] == MISS).all() and row[30] == HIT
 
 
 def test_a_return_beyond_the_cap_is_treated_as_no_return():

@@ -23,6 +23,7 @@ from davinci.cli.simulate_cmd import output_paths, write_simulation
 from davinci.eval import ate_rmse
 from davinci.io.trajectory import read_trajectory
 from davinci.sim import simulate
+from davinci.slam.config import SlamConfig
 
 ROBOT = "robot1"
 MAP = "building"
@@ -39,7 +40,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--world", default="office", help="simulated world")
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--particles", type=int, default=30)
-    parser.add_argument("--resolution", type=float, default=0.05, help="m/cell")
+    parser.add_argument(
+        "--resolution", type=float, default=SlamConfig.resolution, help="m/cell"
+    )
     parser.add_argument(
         "--serve",
         action=argparse.BooleanOptionalAction,

@@ -24,6 +24,8 @@ OCCUPIED_PIXEL, FREE_PIXEL, UNKNOWN_PIXEL = 0, 254, 205
 # map_saver's default --free and --occ: cells at most 25 % are free, at least 65 % occupied.
 SAVER_FREE_PERCENT, SAVER_OCCUPIED_PERCENT = 25, 65
 MODES = ("trinary", "scale", "raw")
+# map_server's YAML thresholds as map_saver writes them.
+OCCUPIED_THRESH, FREE_THRESH = 0.65, 0.196
 
 
 def write_map_server(
@@ -31,8 +33,8 @@ def write_map_server(
     occ_map: OccupancyMap,
     name: str = "map",
     *,
-    occupied_thresh: float = 0.65,
-    free_thresh: float = 0.196,
+    occupied_thresh: float = OCCUPIED_THRESH,
+    free_thresh: float = FREE_THRESH,
     negate: int = 0,
 ) -> tuple[Path, Path]:
     """Write ``NAME.yaml`` and ``NAME.pgm`` into ``directory`` as map_saver does; return both paths.
@@ -51,17 +53,14 @@ def write_map_server(
     directory = Path(directory)
     yaml_path, image_path = directory / f"{name}.yaml", directory / f"{name}.pgm"
 
-    # Row 0 of an image is its top row; row 0 of the grid is its bottom row.
-    pixels = np.full(occ_map.data.shape, UNKNOWN_PIXEL, dtype=np.uint8)
-    known = occ_map.data != UNKNOWN
-    pixels[known & (occ_map.data <= SAVER_FREE_PERCENT)] = FREE_PIXEL
-    pixels[occ_map.data >= SAVER_OCCUPIED_PERCENT] = OCCUPIED_PIXEL
+    pixels = _saver_pixels(occ_map)
     if negate:
         pixels = 255 - pixels
     header = (
         f"P5\n# CREATOR: davinci {occ_map.resolution:.3f} m/pix\n"
         f"{occ_map.width} {occ_map.height}\n255\n"
     ).encode("ascii")
+    # Row 0 of an image is its top row; row 0 of the grid is its bottom row.
     _write_atomically(image_path, header + np.flipud(pixels).tobytes())
 
     x, y, yaw = occ_map.origin
@@ -75,6 +74,25 @@ def write_map_server(
     )
     _write_atomically(yaml_path, description.encode("ascii"))
     return yaml_path, image_path
+
+
+def _saver_pixels(occ_map: OccupancyMap) -> np.ndarray:
+    """(H, W) map_saver pixels of the grid, row for row: free, occupied or unknown grey."""
+    pixels = np.full(occ_map.data.shape, UNKNOWN_PIXEL, dtype=np.uint8)
+    known = occ_map.data != UNKNOWN
+    pixels[known & (occ_map.data <= SAVER_FREE_PERCENT)] = FREE_PIXEL
+    pixels[occ_map.data >= SAVER_OCCUPIED_PERCENT] = OCCUPIED_PIXEL
+    return pixels
+
+
+def as_served(occ_map: OccupancyMap) -> OccupancyMap:
+    """``occ_map`` as map_server loads it back from :func:`write_map_server`'s files (free 0,
+    occupied 100, unknown -1): the map the server serves and robots plan on. Pictures of a run
+    are drawn from it, so that ``davinci map``'s map.png and the served PNG show the same map."""
+    data = _occupancy_from_pixels(
+        _saver_pixels(occ_map)[:, :, None], "trinary", False, OCCUPIED_THRESH, FREE_THRESH
+    )
+    return OccupancyMap(data.astype(np.int8), occ_map.resolution, occ_map.origin)
 
 
 def read_map_server(yaml_path: str | Path) -> OccupancyMap:

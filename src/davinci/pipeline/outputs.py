@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 
 from davinci.io.trajectory import write_team_trajectory, write_trajectory
-from davinci.maps import OccupancyMap, render_png, write_map_server
+from davinci.maps import OccupancyMap, as_served, render_png, write_map_server
 from davinci.pipeline.single import MappingResult
 from davinci.pipeline.team import TeamResult
 
@@ -29,13 +29,14 @@ def _write_files(
     write_poses: Any,
     report: dict[str, Any],
 ) -> dict[str, Path]:
-    """map.yaml + map.pgm, map.png (each trajectory drawn in its colour), trajectory.txt (by
-    ``write_poses(path)``) and report.json, which records how long writing the others took."""
+    """map.yaml + map.pgm, map.png (the map as served, each trajectory drawn in its colour),
+    trajectory.txt (by ``write_poses(path)``) and report.json, which records how long writing
+    the others took."""
     began = time.perf_counter()
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
     yaml_path, pgm_path = write_map_server(directory, grid)
-    png_path = render_png(directory / "map.png", grid, trajectories)
+    png_path = render_png(directory / "map.png", as_served(grid), trajectories)
     trajectory_path = directory / "trajectory.txt"
     write_poses(trajectory_path)
     report["wall_seconds"]["write"] = time.perf_counter() - began

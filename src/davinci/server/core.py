@@ -42,7 +42,7 @@ class MapDefaults:
     passes: int = 1
     tasks: int = 1
     seed: int = 0
-    resolution: float = 0.05
+    resolution: float = SlamConfig.resolution
     odometry_noise: tuple[float, float, float, float] = SlamConfig.alphas
     """The motion model's alpha1..alpha4 (Probabilistic Robotics Table 5.6) for the robots."""
 

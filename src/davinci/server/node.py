@@ -35,6 +35,7 @@ from davinci.server.building import build_map_files
 from davinci.server.core import DavinciServer, MapDefaults, RequestError, ServerConfig
 from davinci.server.jobs import Job
 from davinci.server.maps import MapVersion
+from davinci.slam.config import SlamConfig
 from davinci.srv import (
     BuildMap,
     BuildMapResponse,
@@ -228,7 +229,8 @@ def config_from_params() -> ServerConfig:
         passes=int(rospy.get_param("~passes", 1)),
         tasks=int(rospy.get_param("~tasks", 1)),
         seed=int(rospy.get_param("~seed", 0)),
-        resolution=float(rospy.get_param("~resolution", 0.05)),
+        # "" (launch/server.launch's default): the engine's one default cell size.
+        resolution=float(rospy.get_param("~resolution", "") or SlamConfig.resolution),
         odometry_noise=odometry_noise_param(),
     )
     return ServerConfig(

@@ -26,7 +26,9 @@ class SlamConfig:
     cores as threads; more tasks spread a run over a cluster's nodes."""
     passes: int = 1
     seed: int = 0
-    resolution: float = 0.10
+    resolution: float = 0.05
+    """Metres per cell, the one default of the CLI, the server and the demo: every accuracy figure
+    in docs/slam.md is at 0.05 m (GMapping's delta); 0.10 m is for quick looks."""
     size: tuple[int, int] | None = None
     """Grid width x height in cells, centred on the first pose; None = grow with the data."""
 
@@ -47,7 +49,11 @@ class SlamConfig:
     log_odds_miss: float = -0.1
     log_odds_limit: float = 12.0
     range_cap: float = 30.0
-    """Metres: beams are traced only this far; no-return beams clear up to it and mark nothing."""
+    """Metres: a reading beyond it is no return (raycast.beam_returns); no beam is traced farther."""
+    no_return_range: float = 15.0
+    """Metres a beam without a return clears (GMapping's usable range), stopping before any cell
+    already occupied (davinci.slam.occupancy): a beam that left through a glass front or a
+    doorway must not paint the outside of the building free all the way to the cap."""
 
     # Scan-matching proposal (GMapping: lstep astep iterations kernelSize sigma).
     scan_matching: bool = True
@@ -84,6 +90,11 @@ class SlamConfig:
             raise ValueError(f"alphas must be 4 variances >= 0, got {self.alphas}")
         if self.beam_skip < 0:
             raise ValueError(f"beam_skip must be >= 0, got {self.beam_skip}")
+        if not 0 < self.no_return_range <= self.range_cap:
+            raise ValueError(
+                f"no_return_range must be in (0, range_cap = {self.range_cap}] m, "
+                f"got {self.no_return_range}"
+            )
         if self.resolution <= 0:
             raise ValueError(f"resolution must be > 0 m, got {self.resolution}")
         if self.size is not None and min(self.size) < 2:

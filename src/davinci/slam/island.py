@@ -235,10 +235,10 @@ class IslandFilter:
     def _traced_beams(self, scan: Scan) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(laser poses (K, 3), where each particle's beams end as the map update traces them
         (K, n, 2), which beams end in a hit (n,)): a return within the cap is traced to it, any
-        other beam to the cap."""
+        other beam to the no-return range."""
         laser_poses = laser_poses_of(self.island.poses, self.laser_offset)
         returns = beam_returns(scan.ranges, self.max_range, self.config.range_cap)
-        lengths = np.where(returns, scan.ranges, self.config.range_cap)
+        lengths = np.where(returns, scan.ranges, self.config.no_return_range)
         ends = beam_endpoints(laser_poses, lengths, scan.angles).reshape(len(laser_poses), -1, 2)
         return laser_poses, ends, returns
 
@@ -270,6 +270,7 @@ class IslandFilter:
             scan.angles,
             self.max_range,
             config.range_cap,
+            config.no_return_range,
             self.hit,
             self.miss,
             self.limit,

@@ -2,9 +2,16 @@
 
 Each beam's passed cells get l_free and its endpoint cell gets l_occ; the prior l_0 is 0
 (p = 0.5), so the update is a plain sum, clamped to +-limit so that a map can still change its mind.
-A beam without a return (>= max range) or longer than the mapping cap clears space up to the cap
-and marks no obstacle: it says nothing about where the obstacle is. As in GMapping, each beam
-updates its cells, so a cell crossed by several beams of one scan is updated once per beam.
+A beam without a return (>= max range, or beyond the mapping cap; raycast.beam_returns) marks no
+obstacle: it says nothing about where the obstacle is. It clears space only up to the bounded
+``no_return_range`` (GMapping's usable range) and never past a cell the map already holds occupied
+(log-odds > 0, what the matcher and the weights call an obstacle): such a beam left through a gap
+or a window, or the pose it is traced from is a little off, and tracing it on through a known wall
+would paint free space into the space outside the building (long grey rays across the map) and
+erode the wall the scan matcher aligns to. A beam with a return clears up to its endpoint whatever
+it crosses, so that the map can still change its mind (an opened door, a person gone). As in
+GMapping, each beam updates its cells, so a cell crossed by several beams of one scan is updated
+once per beam.
 """
 
 from __future__ import annotations
@@ -52,6 +59,7 @@ def integrate_scan(
     angles: np.ndarray,
     max_range: float,
     range_cap: float,
+    no_return_range: float,
     hit: int,
     miss: int,
     limit: int,
@@ -67,7 +75,7 @@ def integrate_scan(
     for beam in range(ranges.shape[0]):
         reading = ranges[beam]
         returned = beam_returns(reading, max_range, range_cap)
-        length = reading if returned else range_cap
+        length = reading if returned else no_return_range
         heading = laser_pose[2] + angles[beam]
         end_x = laser_pose[0] + length * math.cos(heading)
         end_y = laser_pose[1] + length * math.sin(heading)
@@ -79,9 +87,11 @@ def integrate_scan(
         for index in range(count):
             row, column = cells[index, 1], cells[index, 0]
             tile = table[row >> TILE_SHIFT, column >> TILE_SHIFT]
+            in_row, in_column = row & TILE_MASK, column & TILE_MASK
+            if not returned and tiles[tile, in_row, in_column, LOG_ODDS] > 0:
+                break  # a known obstacle: a beam without a return clears nothing beyond it
             if references[tile] != 1:  # shared (or the unknown tile): copy on write
                 tile = own_tile(table, row, column, tiles, references, pool)
-            in_row, in_column = row & TILE_MASK, column & TILE_MASK
             if index < free_count:
                 _add_log_odds(tiles, tile, in_row, in_column, miss, limit)
             else:
@@ -108,6 +118,7 @@ def integrate_scans(
     angles: np.ndarray,
     max_range: float,
     range_cap: float,
+    no_return_range: float,
     hit: int,
     miss: int,
     limit: int,
@@ -129,6 +140,7 @@ def integrate_scans(
             angles,
             max_range,
             range_cap,
+            no_return_range,
             hit,
             miss,
             limit,
