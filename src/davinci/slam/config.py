@@ -49,7 +49,7 @@ class SlamConfig:
     log_odds_miss: float = -0.1
     log_odds_limit: float = 12.0
     range_cap: float = 30.0
-    """Metres: a reading beyond it is no return (raycast.beam_returns); no beam is traced farther."""
+    """Metres: a reading beyond it is no return (raycast.beam_returns); none is traced farther."""
     no_return_range: float = 15.0
     """Metres a beam without a return clears (GMapping's usable range), stopping before any cell
     already occupied (davinci.slam.occupancy): a beam that left through a glass front or a
