@@ -40,9 +40,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--world", default="office", help="simulated world")
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--particles", type=int, default=30)
-    parser.add_argument(
-        "--resolution", type=float, default=SlamConfig.resolution, help="m/cell"
-    )
+    parser.add_argument("--resolution", type=float, default=SlamConfig.resolution, help="m/cell")
     parser.add_argument(
         "--serve",
         action=argparse.BooleanOptionalAction,
