@@ -58,6 +58,10 @@ def test_davinci_map_writes_map_server_files_trajectory_png_and_report(tmp_path)
     assert report["config"]["alphas"] == [0.02, 0.005, 0.005, 0.02]
     assert {"mapping", "load", "write"} <= set(report["wall_seconds"])
     assert "resample_count" in report and "peak_rss_mib" in report
+    per_scan = report["seconds_per_scan"]
+    assert min(per_scan["start"]["cpu"], per_scan["end"]["wall"]) > 0
+    start_ms = f"start {1e3 * per_scan['start']['wall']:.1f} ms wall"
+    assert f"per scan: {start_ms}" in done.stdout
     assert np.isfinite(trajectory[:, 1:]).all()
 
 

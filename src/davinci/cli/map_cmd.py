@@ -136,6 +136,12 @@ def run(args: argparse.Namespace) -> int:
         return 2
     for name, path in paths.items():
         print(f"{name}: {path}")
+    if "seconds_per_scan" in result.report:
+        start, end = (result.report["seconds_per_scan"][e] for e in ("start", "end"))
+        print(
+            f"per scan: start {1e3 * start['wall']:.1f} ms wall, {1e3 * start['cpu']:.1f} ms CPU; "
+            f"end {1e3 * end['wall']:.1f} ms wall, {1e3 * end['cpu']:.1f} ms CPU"
+        )
     return 0
 
 

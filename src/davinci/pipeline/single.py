@@ -41,6 +41,18 @@ def peak_rss_mib() -> float:
     return max(own, children) / 1024.0
 
 
+def seconds_per_scan(passes: list[dict[str, Any]]) -> dict[str, dict[str, float]]:
+    """Wall and CPU seconds per scan of an island at the start of the run (first pass) and at its
+    end (last pass), averaged over the islands (davinci.slam.scan_clock)."""
+    return {
+        end: {
+            kind: float(np.mean([i["seconds_per_scan"][end][kind] for i in p["islands"]]))
+            for kind in ("wall", "cpu")
+        }
+        for end, p in (("start", passes[0]), ("end", passes[-1]))
+    }
+
+
 def run_mapping(
     stream: ScanStream,
     config: SlamConfig,
@@ -79,6 +91,7 @@ def run_mapping(
             "passes": [p["seconds"] for p in passes],
             "filter_per_task": [i["filter_seconds"] for p in passes for i in p["islands"]],
         },
+        "seconds_per_scan": seconds_per_scan(passes),
         "resample_count": sum(i["resample_count"] for p in passes for i in p["islands"]),
         "neff_history": [[i["neff_history"] for i in p["islands"]] for p in passes],
         "selected": {k: passes[-1][k] for k in ("island", "particle", "accumulated")},

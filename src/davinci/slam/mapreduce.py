@@ -12,7 +12,8 @@ Records (see :mod:`davinci.slam.records`):
   arrays, for passes after the first: ``poses (K,3) accumulated (K,) tables (K,rows,columns)
   int32 tiles (N,16,16,4) int8 geometry (5,) trajectories (K,start,3) last_odom (3,)`` (the maps
   as tile tables into the tiles they use, see davinci.slam.tiles).
-- ``island``: meta as the task plus ``resample_count, neff_history, filter_seconds``; arrays
+- ``island``: meta as the task plus ``resample_count, neff_history, filter_seconds,
+  seconds_per_scan`` (davinci.slam.scan_clock); arrays
   ``poses log_weights accumulated geometry last_odom`` for all K particles, and ``tables``,
   ``tiles`` and ``trajectories`` for all of them if another pass follows, else only for the
   island's best.
@@ -39,6 +40,7 @@ from davinci.slam.grid import LOG_ODDS, GridGeometry
 from davinci.slam.island import Island, IslandFilter
 from davinci.slam.records import decode_record, encode_record
 from davinci.slam.resampling import low_variance_resample, normalized_weights
+from davinci.slam.scan_clock import ScanClock
 from davinci.slam.tiles import ParticleMaps, compact, concatenate, dense_cells, regrid_tables
 
 Progress = Callable[[int], None]
@@ -141,8 +143,10 @@ def run_map_task(
         island, config, scans.max_range, scans.laser_offset, rng, threads=threads
     )
     began = time.perf_counter()
+    clock = ScanClock()
     for index in range(start, stop):
         island_filter.process(scans[index], index)
+        clock.tick()
         if progress is not None:
             progress(1)
     final = pass_index == len(pass_windows(config, len(scans))) - 1
@@ -155,6 +159,7 @@ def run_map_task(
         resample_count=island.resample_count,
         neff_history=island.neff_history,
         filter_seconds=time.perf_counter() - began,
+        seconds_per_scan=clock.summary(),
     )
     return encode_record(out_meta, _island_arrays(island, keep))
 
@@ -245,7 +250,8 @@ def rank_islands(records: list[bytes]) -> tuple[list[Summary], int, int]:
 
 
 def island_stats(summaries: list[Summary]) -> list[dict[str, Any]]:
-    """What the report shows of each island: particles, resamplings, N_eff, filter time."""
+    """What the report shows of each island: particles, resamplings, N_eff, filter time and
+    seconds per scan at the start and the end."""
     return [
         {
             "island_index": meta["island_index"],
@@ -253,6 +259,7 @@ def island_stats(summaries: list[Summary]) -> list[dict[str, Any]]:
             "resample_count": meta["resample_count"],
             "neff_history": meta["neff_history"],
             "filter_seconds": meta["filter_seconds"],
+            "seconds_per_scan": meta["seconds_per_scan"],
         }
         for meta, arrays, _ in summaries
     ]
