@@ -22,6 +22,7 @@ from davinci.slam.grid import TILE, GridGeometry, to_fixed_log_odds
 from davinci.slam.likelihood_field import usable_beams
 from davinci.slam.motion import sample_motion_model_odometry, wrap_angle
 from davinci.slam.occupancy import integrate_scans
+from davinci.slam.paths import ParticlePaths
 from davinci.slam.raycast import beam_endpoints, beam_returns, laser_poses_of, ray_buffer
 from davinci.slam.resampling import (
     copy_plan,
@@ -61,8 +62,8 @@ class Island:
     """The K particles' maps on ``geometry``, sharing tiles; None until the first scan is mapped."""
     geometry: GridGeometry | None
     """None until the first scan is mapped."""
-    trajectories: np.ndarray
-    """(K, T, 3) pose of each particle's path at every scan processed so far."""
+    trajectories: ParticlePaths
+    """Each particle's path: its pose at every scan processed so far."""
     last_odom: np.ndarray | None = None
     neff_history: list[float] = field(default_factory=list)
     resample_count: int = 0
@@ -75,7 +76,7 @@ class Island:
             accumulated=np.zeros(count),
             maps=None,
             geometry=None,
-            trajectories=np.zeros((count, 0, 3)),
+            trajectories=ParticlePaths(np.zeros((count, 0, 3))),
         )
 
     def __len__(self) -> int:
@@ -120,8 +121,8 @@ class IslandFilter:
         self.steps = np.array([config.linear_step, config.angular_step])
         self.weight_gain = 1.0 / (config.observation_gain * config.particles)
 
-    def process(self, scan: Scan, trajectory_slot: int) -> None:
-        """One FastSLAM step with ``scan``; its poses go to ``trajectories[:, trajectory_slot]``."""
+    def process(self, scan: Scan) -> None:
+        """One FastSLAM step with ``scan``; its poses are appended to the particles' paths."""
         island = self.island
         if island.geometry is None:
             self.start_maps(scan)
@@ -134,7 +135,7 @@ class IslandFilter:
             island.accumulated += log_likelihoods
         island.last_odom = np.asarray(scan.odom_pose, dtype=np.float64)
         self.update_maps(scan)
-        island.trajectories[:, trajectory_slot] = island.poses
+        island.trajectories.append(island.poses)
         if self.config.mode == "rbpf":
             self._resample_if_degenerate()
 
@@ -298,8 +299,9 @@ class IslandFilter:
             return
         sources, targets = copy_plan(low_variance_resample(weights, self.rng))
         for source, target in zip(sources, targets, strict=True):
-            for array in (island.poses, island.accumulated, island.trajectories):
+            for array in (island.poses, island.accumulated):
                 array[target] = array[source]
+            island.trajectories.copy(source, target)
             island.maps.copy_particle(source, target)
         island.log_weights[:] = 0.0
         island.resample_count += 1

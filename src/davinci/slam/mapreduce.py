@@ -38,6 +38,7 @@ from davinci.io import ScanStream
 from davinci.slam.config import SlamConfig
 from davinci.slam.grid import LOG_ODDS, GridGeometry
 from davinci.slam.island import Island, IslandFilter
+from davinci.slam.paths import ParticlePaths
 from davinci.slam.records import decode_record, encode_record
 from davinci.slam.resampling import low_variance_resample, normalized_weights
 from davinci.slam.scan_clock import ScanClock
@@ -103,7 +104,7 @@ def _island_arrays(island: Island, keep: np.ndarray) -> dict[str, np.ndarray]:
         "last_odom": island.last_odom,
         "tables": tables,
         "tiles": tiles,
-        "trajectories": island.trajectories[keep],
+        "trajectories": island.trajectories.of(keep),
     }
 
 
@@ -129,15 +130,14 @@ def run_map_task(
             accumulated=arrays["accumulated"].copy(),
             maps=ParticleMaps.from_tiles(arrays["tables"], arrays["tiles"]),
             geometry=GridGeometry.from_list(arrays["geometry"]),
-            trajectories=arrays["trajectories"],
+            trajectories=ParticlePaths(arrays["trajectories"]),
             last_odom=arrays["last_odom"],
         )
     else:
         size = config.island_sizes()[island_index]
         island = Island.starting_at(scans[0].odom_pose, size)
-    history = island.trajectories
-    island.trajectories = np.zeros((len(island), stop, 3))
-    island.trajectories[:, : history.shape[1]] = history
+    if len(island.trajectories) != start:
+        raise ValueError(f"map task from scan {start} got paths of {len(island.trajectories)}")
     rng = island_rng(config, pass_index, island_index, meta.get("batch", 0))
     island_filter = IslandFilter(
         island, config, scans.max_range, scans.laser_offset, rng, threads=threads
@@ -145,7 +145,7 @@ def run_map_task(
     began = time.perf_counter()
     clock = ScanClock()
     for index in range(start, stop):
-        island_filter.process(scans[index], index)
+        island_filter.process(scans[index])
         clock.tick()
         if progress is not None:
             progress(1)
