@@ -25,7 +25,7 @@ from davinci.slam.scan_clock import SCAN_TIME_WINDOW
 
 WORLD = "office"
 SCANS = 20_000
-PARTICLES = 10
+PARTICLES = 5
 """The per-scan cost is proportional to the particles; growth with the run shows at any count."""
 CHECKPOINTS = 10
 """Resident memory is sampled at every tenth of the run."""
