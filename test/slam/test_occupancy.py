@@ -3,7 +3,10 @@
 import numpy as np
 from slam_room import HIT, MISS, scan_into
 
+from davinci.io import Scan, ScanStream
+from davinci.slam.config import SlamConfig
 from davinci.slam.grid import HIT_X, LOG_ODDS, GridGeometry
+from davinci.slam.known_poses import map_with_known_poses
 from davinci.slam.raycast import trace_cells
 from davinci.slam.tiles import ParticleMaps
 
@@ -126,3 +129,20 @@ def test_growing_a_grid_keeps_every_cell_where_it_was_in_the_world():
     column, row = new.cells_of(np.array([[2.07, 2.55]]))[0]
     assert after[row, column, LOG_ODDS] == HIT
     assert after.astype(int).sum() == before.astype(int).sum()
+
+
+def test_maps_from_known_poses_paint_nothing_behind_a_wall_either():
+    """The team map renders with the same update: a beam without a return seen after a wall
+    clears up to the wall and no further."""
+    angles = np.linspace(-0.1, 0.1, 5)
+    wall = Scan(0.0, np.full(5, 2.0), angles, np.zeros(3))
+    gone = Scan(1.0, np.full(5, 81.83), angles, np.zeros(3))
+    stream = ScanStream("two scans", 80.0, np.zeros(3), [wall, gone])
+    log_odds, geometry = map_with_known_poses(
+        [(stream, np.zeros((2, 3)))], SlamConfig(resolution=0.1)
+    )
+    (laser, row), (near_wall, _) = geometry.cells_of(np.array([[0.0, 0.0], [2.0, 0.0]]))
+    along = log_odds[row]
+    wall = int(np.argmax(along))
+    assert abs(wall - near_wall) <= 1 and (along[laser : wall - 1] < 0).all()  # beams fan out
+    assert wall + 10 < len(along) and (along[wall + 1 :] == 0).all()
