@@ -15,6 +15,8 @@ BENCHMARKS = [
     "davinci.bench.slam",
     "davinci.bench.http",
     "davinci.bench.hadoop",
+    "davinci.bench.planning",
+    "davinci.bench.team",
     "davinci.bench.large_log",
 ]
 """Modules with ``run() -> str`` (a markdown section starting ``## Title``); other areas add theirs

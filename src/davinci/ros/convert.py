@@ -107,6 +107,30 @@ def trajectory_path(poses: np.ndarray, frame_id: str = "map") -> Path:
     return Path(header=Header(stamp=stamp, frame_id=frame_id), poses=stamped)
 
 
+def path_message(points: np.ndarray, final_yaw: float, stamp: float, frame_id: str = "map") -> Path:
+    """nav_msgs/Path through (N, 2) points, each pose facing the next one, the last ``final_yaw``
+    (the goal's heading, as navfn keeps it): a global plan."""
+    header = Header(stamp=ros_time(stamp), frame_id=frame_id)
+    points = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+    steps = np.diff(points, axis=0)
+    yaws = np.append(np.arctan2(steps[:, 1], steps[:, 0]), final_yaw)[: len(points)]
+    # Positional message constructors: a plan has one pose per cell, thousands in a batch.
+    poses = [
+        PoseStamped(header, Pose(Point(x, y, 0.0), Quaternion(0.0, 0.0, qz, qw)))
+        for (x, y), qz, qw in zip(
+            points.tolist(), np.sin(yaws / 2).tolist(), np.cos(yaws / 2).tolist(), strict=True
+        )
+    ]
+    return Path(header=header, poses=poses)
+
+
+def path_points(path: Path) -> np.ndarray:
+    """(N, 2) x, y of a nav_msgs/Path's poses."""
+    return np.array(
+        [(pose.pose.position.x, pose.pose.position.y) for pose in path.poses], dtype=np.float64
+    ).reshape(-1, 2)
+
+
 def path_trajectory(path: Path) -> np.ndarray:
     """The (N, 4) ``timestamp x y theta`` trajectory of a nav_msgs/Path."""
     rows = [
