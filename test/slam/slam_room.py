@@ -37,9 +37,11 @@ def scan_into(
     limit: int = LIMIT,
     max_range: float = 80.0,
     no_return_range: float | None = None,
+    obstacle: int = HIT,
 ) -> None:
     """Map one scan from laser ``pose`` into every map of ``maps``; a beam without a return
-    clears up to ``no_return_range`` (default: the cap)."""
+    clears up to ``no_return_range`` (default: the cap) and stops before a cell of log-odds
+    ``obstacle`` or more (default: one hit's)."""
     poses = np.tile(np.asarray(pose, dtype=np.float64), (len(maps), 1))
     maps.reserve(len(maps) * maps.tables[0].size)
     integrate_scans(
@@ -54,6 +56,7 @@ def scan_into(
         max_range,
         cap,
         cap if no_return_range is None else no_return_range,
+        obstacle,
         HIT,
         MISS,
         limit,

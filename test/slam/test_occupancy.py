@@ -42,7 +42,7 @@ def test_a_ray_leaving_the_grid_stops_at_the_border():
     assert not reached
 
 
-def scan_grid(*readings, max_range=80.0, cap=3.0, no_return_range=None):
+def scan_grid(*readings, max_range=80.0, cap=3.0, no_return_range=None, obstacle=HIT):
     geometry = GridGeometry(0.0, 0.0, 0.1, 50, 50)
     maps = ParticleMaps.empty(1, geometry)
     # Laser in the middle of cell (10, 25) looking along +x, the beams in turn.
@@ -56,6 +56,7 @@ def scan_grid(*readings, max_range=80.0, cap=3.0, no_return_range=None):
         cap,
         max_range=max_range,
         no_return_range=no_return_range,
+        obstacle=obstacle,
     )
     cells = maps.dense(0, geometry)[25]
     return cells[:, LOG_ODDS], cells[:, HIT_X:]
@@ -93,6 +94,11 @@ def test_a_no_return_beam_stops_before_a_known_obstacle():
     assert (row[10:20] == 2 * MISS).all()
     assert row[20] == HIT and offsets[20, 2] == 1
     assert (row[21:] == 0).all()  # nothing painted free behind the wall
+
+
+def test_a_no_return_beam_clears_a_cell_not_yet_confident():
+    row, _ = scan_grid(1.02, 81.83, obstacle=2 * HIT)  # one hit is not yet a wall
+    assert row[20] == HIT + MISS and (row[21:31] == MISS).all()
 
 
 def test_a_return_beyond_an_obstacle_still_clears_it():
@@ -133,13 +139,13 @@ def test_growing_a_grid_keeps_every_cell_where_it_was_in_the_world():
 
 def test_maps_from_known_poses_paint_nothing_behind_a_wall_either():
     """The team map renders with the same update: a beam without a return seen after a wall
-    clears up to the wall and no further."""
+    (three scans of it: a confident obstacle) clears up to the wall and no further."""
     angles = np.linspace(-0.1, 0.1, 5)
-    wall = Scan(0.0, np.full(5, 2.0), angles, np.zeros(3))
-    gone = Scan(1.0, np.full(5, 81.83), angles, np.zeros(3))
-    stream = ScanStream("two scans", 80.0, np.zeros(3), [wall, gone])
+    walls = [Scan(float(t), np.full(5, 2.0), angles, np.zeros(3)) for t in range(3)]
+    gone = Scan(3.0, np.full(5, 81.83), angles, np.zeros(3))
+    stream = ScanStream("four scans", 80.0, np.zeros(3), [*walls, gone])
     log_odds, geometry = map_with_known_poses(
-        [(stream, np.zeros((2, 3)))], SlamConfig(resolution=0.1)
+        [(stream, np.zeros((4, 3)))], SlamConfig(resolution=0.1)
     )
     (laser, row), (near_wall, _) = geometry.cells_of(np.array([[0.0, 0.0], [2.0, 0.0]]))
     along = log_odds[row]

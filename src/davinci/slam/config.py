@@ -51,9 +51,13 @@ class SlamConfig:
     range_cap: float = 30.0
     """Metres: a reading beyond it is no return (raycast.beam_returns); none is traced farther."""
     no_return_range: float = 15.0
-    """Metres a beam without a return clears (GMapping's usable range), stopping before any cell
-    already occupied (davinci.slam.occupancy): a beam that left through a glass front or a
+    """Metres a beam without a return clears (GMapping's usable range), stopping before any
+    confident obstacle (davinci.slam.occupancy): a beam that left through a glass front or a
     doorway must not paint the outside of the building free all the way to the cap."""
+    obstacle_log_odds: float = 2.0
+    """A cell at least this sure of being occupied (p = 0.88; three hits, less the passes) stops
+    the clearing of a beam without a return. A lower bar (any occupied cell) kept stray hits that
+    such beams used to clear, and the Intel relations suffered (docs/slam.md)."""
 
     # Scan-matching proposal (GMapping: lstep astep iterations kernelSize sigma).
     scan_matching: bool = True

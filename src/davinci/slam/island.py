@@ -109,6 +109,7 @@ class IslandFilter:
         self.hit = to_fixed_log_odds(config.log_odds_hit)
         self.miss = to_fixed_log_odds(config.log_odds_miss)
         self.limit = to_fixed_log_odds(config.log_odds_limit)
+        self.obstacle = to_fixed_log_odds(config.obstacle_log_odds)
         self.match_params = np.array(
             [
                 config.kernel_size,
@@ -272,6 +273,7 @@ class IslandFilter:
             self.max_range,
             config.range_cap,
             config.no_return_range,
+            self.obstacle,
             self.hit,
             self.miss,
             self.limit,

@@ -4,14 +4,14 @@ Each beam's passed cells get l_free and its endpoint cell gets l_occ; the prior 
 (p = 0.5), so the update is a plain sum, clamped to +-limit so that a map can still change its mind.
 A beam without a return (>= max range, or beyond the mapping cap; raycast.beam_returns) marks no
 obstacle: it says nothing about where the obstacle is. It clears space only up to the bounded
-``no_return_range`` (GMapping's usable range) and never past a cell the map already holds occupied
-(log-odds > 0, what the matcher and the weights call an obstacle): such a beam left through a gap
-or a window, or the pose it is traced from is a little off, and tracing it on through a known wall
-would paint free space into the space outside the building (long grey rays across the map) and
-erode the wall the scan matcher aligns to. A beam with a return clears up to its endpoint whatever
-it crosses, so that the map can still change its mind (an opened door, a person gone). As in
-GMapping, each beam updates its cells, so a cell crossed by several beams of one scan is updated
-once per beam.
+``no_return_range`` (GMapping's usable range) and never past a confident obstacle (log-odds at
+least ``obstacle``, a cell hit several times): such a beam left through a gap or a window, or the
+pose it is traced from is a little off, and tracing it on through a known wall would paint free
+space into the space outside the building (long grey rays across the map) and erode the wall the
+scan matcher aligns to. A cell hit once or twice (a person, a stray reading) it still clears.
+A beam with a return clears up to its endpoint whatever it crosses, so that the map can still
+change its mind (an opened door, a person gone). As in GMapping, each beam updates its cells, so
+a cell crossed by several beams of one scan is updated once per beam.
 """
 
 from __future__ import annotations
@@ -60,6 +60,7 @@ def integrate_scan(
     max_range: float,
     range_cap: float,
     no_return_range: float,
+    obstacle: int,
     hit: int,
     miss: int,
     limit: int,
@@ -88,8 +89,8 @@ def integrate_scan(
             row, column = cells[index, 1], cells[index, 0]
             tile = table[row >> TILE_SHIFT, column >> TILE_SHIFT]
             in_row, in_column = row & TILE_MASK, column & TILE_MASK
-            if not returned and tiles[tile, in_row, in_column, LOG_ODDS] > 0:
-                break  # a known obstacle: a beam without a return clears nothing beyond it
+            if not returned and tiles[tile, in_row, in_column, LOG_ODDS] >= obstacle:
+                break  # a known wall: a beam without a return clears nothing beyond it
             if references[tile] != 1:  # shared (or the unknown tile): copy on write
                 tile = own_tile(table, row, column, tiles, references, pool)
             if index < free_count:
@@ -119,6 +120,7 @@ def integrate_scans(
     max_range: float,
     range_cap: float,
     no_return_range: float,
+    obstacle: int,
     hit: int,
     miss: int,
     limit: int,
@@ -141,6 +143,7 @@ def integrate_scans(
             max_range,
             range_cap,
             no_return_range,
+            obstacle,
             hit,
             miss,
             limit,
