@@ -24,8 +24,23 @@
   <arg name="tokens_file" default="" doc="bearer tokens (davinci token create); empty: no gateway"/>
   <arg name="tls_cert" default="" doc="PEM certificate: the gateway serves HTTPS"/>
   <arg name="tls_key" default="" doc="PEM private key of tls_cert"/>
+  <!-- Limits (docs/server.md): checked before any work; a request beyond one is refused naming it. -->
+  <arg name="max_robots_per_job" default="16"/>
+  <arg name="max_bags_per_job" default="2000"/>
+  <arg name="max_particles" default="500"/>
+  <arg name="max_passes" default="10"/>
+  <arg name="max_tasks" default="64"/>
+  <arg name="max_map_cells" default="64000000" doc="cells of a job's map (odometry extent + laser range)"/>
+  <arg name="max_odometry_jump_m" default="5.0" doc="odometry step between two scans; bags beyond are refused"/>
+  <arg name="max_region_cells" default="16000000" doc="cells of one map-region request"/>
+  <arg name="max_json_depth" default="32" doc="nesting of a JSON request body"/>
+  <arg name="max_number_digits" default="40" doc="digits of a number in a JSON request body"/>
+  <arg name="ros_timeout_s" default="30" doc="gateway: longest wait for one ROS call (then 504)"/>
+  <arg name="upload_idle_timeout_s" default="30" doc="gateway: drop an upload silent this long"/>
 
-  <node pkg="davinci" type="davinci_server" name="davinci_server" output="screen" required="true">
+  <!-- respawned when it dies (even of SIGKILL): it re-queues the jobs it had not finished -->
+  <node pkg="davinci" type="davinci_server" name="davinci_server" output="screen" respawn="true"
+        respawn_delay="1">
     <param name="store" value="$(arg store)"/>
     <param name="backend" value="$(arg backend)"/>
     <param name="robots" value="$(arg robots)"/>
@@ -41,6 +56,16 @@
     <param name="passes" value="$(arg passes)"/>
     <param name="resolution" value="$(arg resolution)"/>
     <param name="odometry_noise" value="$(arg odometry_noise)"/>
+    <param name="max_robots_per_job" value="$(arg max_robots_per_job)"/>
+    <param name="max_bags_per_job" value="$(arg max_bags_per_job)"/>
+    <param name="max_particles" value="$(arg max_particles)"/>
+    <param name="max_passes" value="$(arg max_passes)"/>
+    <param name="max_tasks" value="$(arg max_tasks)"/>
+    <param name="max_map_cells" value="$(arg max_map_cells)"/>
+    <param name="max_odometry_jump_m" value="$(arg max_odometry_jump_m)"/>
+    <param name="max_region_cells" value="$(arg max_region_cells)"/>
+    <param name="max_json_depth" value="$(arg max_json_depth)"/>
+    <param name="max_number_digits" value="$(arg max_number_digits)"/>
   </node>
 
   <node pkg="davinci" type="data_collector" name="data_collector" output="screen" respawn="true">
@@ -63,5 +88,18 @@
     <param name="tokens_file" value="$(arg tokens_file)"/>
     <param name="tls_cert" value="$(arg tls_cert)"/>
     <param name="tls_key" value="$(arg tls_key)"/>
+    <param name="default_map" value="$(arg default_map)"/>
+    <param name="ros_timeout_s" value="$(arg ros_timeout_s)"/>
+    <param name="upload_idle_timeout_s" value="$(arg upload_idle_timeout_s)"/>
+    <param name="max_robots_per_job" value="$(arg max_robots_per_job)"/>
+    <param name="max_bags_per_job" value="$(arg max_bags_per_job)"/>
+    <param name="max_particles" value="$(arg max_particles)"/>
+    <param name="max_passes" value="$(arg max_passes)"/>
+    <param name="max_tasks" value="$(arg max_tasks)"/>
+    <param name="max_map_cells" value="$(arg max_map_cells)"/>
+    <param name="max_odometry_jump_m" value="$(arg max_odometry_jump_m)"/>
+    <param name="max_region_cells" value="$(arg max_region_cells)"/>
+    <param name="max_json_depth" value="$(arg max_json_depth)"/>
+    <param name="max_number_digits" value="$(arg max_number_digits)"/>
   </node>
 </launch>

@@ -29,8 +29,7 @@ def stored_bags(state_dir: Path) -> list:
 
 
 def spooled_files(state_dir: Path) -> list[Path]:
-    spool = state_dir / "gateway-uploads"
-    return sorted(spool.iterdir()) if spool.is_dir() else []
+    return sorted(path for path in (state_dir / "gateway-uploads").rglob("*") if path.is_file())
 
 
 def test_upload_is_stored_intact_and_the_job_reports_progress(built_map, intel_bag, server_state):

@@ -110,7 +110,7 @@ class GatewayHandlerTest(AsyncHTTPTestCase):
         )
         assert answer.code == 413
         assert self.store.list() == []
-        assert list((self.state_dir / "gateway-uploads").iterdir()) == []
+        assert [p for p in (self.state_dir / "gateway-uploads").rglob("*") if p.is_file()] == []
 
     def test_an_oversize_message_body_is_413_not_a_dropped_connection(self):
         body = json.dumps({"map_name": "x" * 70000}).encode()
@@ -136,4 +136,4 @@ class GatewayHandlerTest(AsyncHTTPTestCase):
         assert answer.code in (200, 201)
         record = self.store.get(json.loads(answer.body)["bag"]["bag_id"])
         assert record is not None and record.uploader == "admin"
-        assert list((self.state_dir / "gateway-uploads").iterdir()) == []
+        assert [p for p in (self.state_dir / "gateway-uploads").rglob("*") if p.is_file()] == []

@@ -6,6 +6,7 @@ test/store runs it on a local directory, test/hadoop on the real HDFS.
 from __future__ import annotations
 
 import hashlib
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import pytest
@@ -14,6 +15,7 @@ from davinci.io import open_scan_stream
 from davinci.io.bag import write_bag
 from davinci.io.errors import DataError
 from davinci.store import BagStore, InvalidNameError
+from davinci.store.bag_store import BagOfAnotherRobot
 from davinci.store.record import day_of
 
 INTEL_LOG = Path(__file__).resolve().parents[2].parent / "shared/datasets/intel/intel-raw.clf"
@@ -157,3 +159,21 @@ class BagStoreContract:
             store.put_blob("maps/broken/1/map.pgm", tmp_path / "does-not-exist.pgm")
         assert not store.area.exists("maps/broken/1/map.pgm")
         assert store.area.list_dir("maps/broken/1") == []
+
+    def test_concurrent_adds_of_one_bag_make_one_record(
+        self, store: BagStore, bags: tuple[Path, Path]
+    ) -> None:
+        with ThreadPoolExecutor(8) as pool:
+            answers = list(pool.map(lambda _: store.add("robot1", bags[0]), range(8)))
+        assert sorted(created for _, created in answers) == [False] * 7 + [True]
+        assert all(record == answers[0][0] for record, _ in answers)
+        assert [record.bag_id for record in store.list(robot="robot1")] == [answers[0][0].bag_id]
+
+    def test_the_same_content_for_another_robot_is_refused(
+        self, store: BagStore, bags: tuple[Path, Path]
+    ) -> None:
+        record = store.put("robot1", bags[1])
+        with pytest.raises(BagOfAnotherRobot, match="already stored for another robot"):
+            store.add("robot2", bags[1])
+        assert store.list(robot="robot2") == []
+        assert store.get(record.bag_id) == record

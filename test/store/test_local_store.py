@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import multiprocessing
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import pytest
-from store_contract import BagStoreContract
+from store_contract import BagStoreContract, make_bags
 
 from davinci.store import BagStore, open_store
 
@@ -27,3 +29,40 @@ class TestLocalBagStore(BagStoreContract):
 def test_unknown_store_kind_is_named() -> None:
     with pytest.raises(ValueError, match="unknown store kind 'ftp'"):
         open_store("ftp")
+
+
+def add_in_process(root: str, bag: str) -> bool:
+    return open_store("local", root=root).add("robot1", bag)[1]
+
+
+def test_processes_racing_for_one_bag_store_it_once(tmp_path: Path) -> None:
+    first, _ = make_bags(tmp_path)
+    root = str(tmp_path / "store")
+    with ProcessPoolExecutor(4, mp_context=multiprocessing.get_context("spawn")) as pool:
+        created = list(pool.map(add_in_process, [root] * 8, [str(first)] * 8))
+    assert sorted(created) == [False] * 7 + [True]
+    assert len(open_store("local", root=root).list()) == 1
+
+
+def test_debris_of_killed_writers_is_swept_and_records_kept(tmp_path: Path) -> None:
+    first, second = make_bags(tmp_path)
+    store = open_store("local", root=tmp_path / "store")
+    kept = store.put("robot1", first)
+    root = Path(store.location)
+    folder = (root / kept.path).parent
+    # What a writer killed mid-way leaves: a half-copied temporary file, a bag whose record was
+    # never written, and the id claim of that bag.
+    (folder / ".4f2a.bag.x81kd").write_bytes(b"half a bag")
+    orphan = folder / "00000000000000aa.bag"
+    orphan.write_bytes(second.read_bytes())
+    claim = root / "bags/_by_id/00000000000000aa"
+    claim.write_text(f"robot1/{folder.name}")
+    assert store.remove_debris(older_than_s=3600) == []  # too fresh: a writer may be at work
+    removed = store.remove_debris(older_than_s=0)
+    assert len(removed) == 3
+    assert sorted(path.name for path in folder.iterdir()) == sorted(
+        [f"{kept.bag_id}.bag", f"{kept.bag_id}.json"]
+    )
+    assert not claim.exists()
+    assert store.get(kept.bag_id) == kept
+    assert store.add("robot1", second)[1] is True  # nothing stale blocks a real upload

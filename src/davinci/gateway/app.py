@@ -6,7 +6,9 @@ import ssl
 
 import tornado.httpserver
 import tornado.web
+from tornado.log import access_log
 
+from davinci.gateway.auth import redact
 from davinci.gateway.context import GatewayContext
 from davinci.gateway.handlers import (
     BagHandler,
@@ -28,6 +30,18 @@ from davinci.gateway.page import AssetHandler, PageHandler
 
 # A ROS graph name below the root: segments of letters, digits and '_', no '..' or '//'.
 GRAPH_NAME = r"((?:[A-Za-z][A-Za-z0-9_]*/)*[A-Za-z][A-Za-z0-9_]*)"
+
+
+def log_request(handler: tornado.web.RequestHandler) -> None:
+    """Tornado's access log line, with the token of ``/?token=...`` redacted."""
+    status = handler.get_status()
+    log = access_log.info if status < 400 else access_log.warning
+    if status >= 500:
+        log = access_log.error
+    request = handler.request
+    elapsed_ms = 1000.0 * request.request_time()
+    uri = redact(request.uri)
+    log("%d %s %s (%s) %.2fms", status, request.method, uri, request.remote_ip, elapsed_ms)
 
 
 def make_app(context: GatewayContext) -> tornado.web.Application:
@@ -55,6 +69,7 @@ def make_app(context: GatewayContext) -> tornado.web.Application:
         default_handler_class=NotFoundHandler,
         default_handler_args=shared,
         compress_response=False,
+        log_function=log_request,
     )
 
 

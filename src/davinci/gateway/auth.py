@@ -8,13 +8,23 @@ cannot add without a CORS preflight this server never grants.
 
 from __future__ import annotations
 
+import re
+
 from tornado.httputil import HTTPServerRequest
 
-from davinci.gateway.tokens import Principal, TokenRegistry
+from davinci.gateway.tokens import Principal, TokenRegistry, WatchedTokenFile
 
 TOKEN_COOKIE = "davinci_token"
 PAGE_HEADER = ("X-Requested-With", "davinci-page")
 SAFE_METHODS = ("GET", "HEAD", "OPTIONS")
+
+
+SECRET_QUERY = re.compile(r"(?i)([?&](?:token|access_token)=)[^&#]*")
+
+
+def redact(uri: str) -> str:
+    """``uri`` with the values of token query parameters replaced: no secret reaches a log."""
+    return SECRET_QUERY.sub(r"\1[redacted]", uri)
 
 
 class Unauthenticated(Exception):
@@ -33,7 +43,7 @@ def presented_token(request: HTTPServerRequest) -> tuple[str | None, bool]:
     return (cookie.value, True) if cookie is not None else (None, False)
 
 
-def authenticate(request: HTTPServerRequest, tokens: TokenRegistry) -> Principal:
+def authenticate(request: HTTPServerRequest, tokens: TokenRegistry | WatchedTokenFile) -> Principal:
     token, from_cookie = presented_token(request)
     if token is None:
         raise Unauthenticated("a bearer token is required (Authorization: Bearer <token>)")

@@ -6,6 +6,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from davinci.gateway.tokens import READ, WRITE
+from davinci.server.limits import Limits
 
 # ROS services reachable through POST /api/v1/services/{service}, with the scope each needs.
 DEFAULT_SERVICES: dict[str, str] = {
@@ -38,6 +39,12 @@ class GatewayConfig:
     services: dict[str, str] = field(default_factory=lambda: dict(DEFAULT_SERVICES))
     topics: tuple[str, ...] = DEFAULT_TOPICS
     ros_timeout_s: float = 30.0
+    """Longest wait for one ROS call: past it the request is a 504, the worker free again."""
+    upload_idle_timeout_s: float = 30.0
+    """An upload that sends nothing for this long is dropped (and its spool file deleted)."""
+    default_map: str = "building"
+    """The server's default map: the one a build without a map name writes (for its scope)."""
+    limits: Limits = field(default_factory=Limits)
 
     @property
     def tls(self) -> bool:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -12,7 +13,7 @@ from davinci.gateway.config import GatewayConfig
 from davinci.gateway.map_formats import BodyCache
 from davinci.gateway.rate_limit import RateLimiter
 from davinci.gateway.ros_bridge import RosBridge
-from davinci.gateway.tokens import TokenRegistry
+from davinci.gateway.tokens import TokenRegistry, WatchedTokenFile
 from davinci.io.trajectory import read_trajectory
 from davinci.store import BagStore
 
@@ -20,7 +21,7 @@ from davinci.store import BagStore
 @dataclass
 class GatewayContext:
     config: GatewayConfig
-    tokens: TokenRegistry
+    tokens: TokenRegistry | WatchedTokenFile
     store: BagStore
     bridge: RosBridge
     executor: ThreadPoolExecutor = field(
@@ -33,8 +34,13 @@ class GatewayContext:
         self.limiter = RateLimiter(self.config.rate, self.config.burst)
 
     @property
-    def spool_dir(self) -> Path:
+    def spool_root(self) -> Path:
         return Path(self.config.state_dir) / "gateway-uploads"
+
+    @property
+    def spool_dir(self) -> Path:
+        """This process's own spool folder: a gateway sweeps only those of dead processes."""
+        return self.spool_root / str(os.getpid())
 
     def trajectory(self, map_name: str, version: int) -> np.ndarray | None:
         """The robot path a map version was built along, from the server's map registry on

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 import math
+import time
 from collections.abc import Callable, Collection
 from dataclasses import asdict
 from typing import Any, TypeVar
@@ -17,8 +18,9 @@ import tornado.web
 from nav_msgs.msg import OccupancyGrid
 from tornado.ioloop import IOLoop
 
-from davinci.gateway.auth import Unauthenticated, authenticate
+from davinci.gateway.auth import Unauthenticated, authenticate, redact
 from davinci.gateway.context import GatewayContext
+from davinci.gateway.json_body import parse_json
 from davinci.gateway.map_formats import CONTENT_TYPES, encode_map
 from davinci.gateway.message_conversion import (
     ConversionError,
@@ -27,15 +29,19 @@ from davinci.gateway.message_conversion import (
     message_to_binary,
     message_to_json,
 )
-from davinci.gateway.ros_bridge import RosUnavailable, ServerRefused
+from davinci.gateway.ros_bridge import RosTimeout, RosUnavailable, ServerRefused
 from davinci.gateway.tokens import READ, WRITE, Principal
 from davinci.gateway.uploads import InvalidBag, SpooledUpload, UploadTooLarge, commit_bag
 from davinci.names import validate_name
+from davinci.server.limits import LimitExceeded, check_build_request, check_region
+from davinci.store.bag_store import BagOfAnotherRobot
 
 ROS_BINARY = "application/x-ros-binary"
 UINT32_RANGE = (0, 2**32 - 1)
 ROS_TIME_RANGE = (0.0, float(2**32 - 1))
 """Seconds a ROS time can hold (uint32 secs): the range of bag and job stamps."""
+REGION_BOUNDS = (-1e6, 1e6)
+"""Metres a region's corner and size may reach (1000 km: beyond any building)."""
 Result = TypeVar("Result")
 
 
@@ -74,6 +80,9 @@ class ApiHandler(tornado.web.RequestHandler):
                 {"Retry-After": str(math.ceil(wait))},
             )
 
+    def _request_summary(self) -> str:  # tornado's error log lines: never with a token
+        return f"{self.request.method} {redact(self.request.uri)} ({self.request.remote_ip})"
+
     def required_scope(self) -> str:
         return READ if self.request.method in ("GET", "HEAD") else WRITE
 
@@ -102,8 +111,12 @@ class ApiHandler(tornado.web.RequestHandler):
             raise ApiError(404 if error.not_found else 400, str(error)) from None
         except ConversionError as error:
             raise ApiError(400, str(error)) from None
+        except RosTimeout as error:
+            raise ApiError(504, str(error)) from None
         except RosUnavailable as error:
             raise ApiError(503, str(error)) from None
+        except LimitExceeded as error:
+            raise ApiError(400, str(error)) from None
         except OSError as error:  # the store's disk or HDFS
             raise ApiError(503, f"the store is unavailable: {error}") from None
 
@@ -141,7 +154,9 @@ class ApiHandler(tornado.web.RequestHandler):
         if not self.request.body:
             return {}
         try:
-            return json.loads(self.request.body)
+            return parse_json(self.request.body, self.context.config.limits)
+        except LimitExceeded as error:
+            raise ApiError(400, str(error)) from None
         except (ValueError, UnicodeDecodeError) as error:
             raise ApiError(400, f"the request body is not JSON: {error}") from None
 
@@ -175,6 +190,18 @@ class ApiHandler(tornado.web.RequestHandler):
     def check_robot(self, robot: str) -> None:
         if not self.principal.may_act_for(robot):
             raise ApiError(403, f"token {self.principal.name!r} may not act for robot {robot!r}")
+
+    async def check_map_write(self, map_name: str) -> None:
+        """403 unless this token may publish a version of ``map_name`` (tokens.py: owners)."""
+        name = map_name or self.context.config.default_map
+        listed = await self.blocking(self.context.bridge.call_server, "list_maps", map_name=name)
+        owners = {robot for info in listed.maps for robot in info.robots}
+        if not self.principal.may_write_map(name, owners):
+            raise ApiError(
+                403,
+                f"token {self.principal.name!r} may not publish map {name!r}, built from "
+                f"{', '.join(sorted(owners))}: it needs the maps:{name} scope",
+            )
 
 
 class NotFoundHandler(ApiHandler):
@@ -231,8 +258,25 @@ class BagsHandler(ApiHandler):
             raise ApiError(413, f"the bag is {length} bytes; uploads are limited to {limit}")
         self.request.connection.set_max_body_size(drain_limit)
         self.upload = SpooledUpload(self.context.spool_dir, limit)
+        self.last_data = time.monotonic()
+        self.watch_idle()
+
+    def watch_idle(self) -> None:
+        """Drop the upload (and close the connection) once it has sent nothing for
+        ``upload_idle_timeout_s``: a stalled client must not hold a spool file and a socket."""
+        if self.upload is None:
+            return
+        timeout = self.context.config.upload_idle_timeout_s
+        idle = time.monotonic() - self.last_data
+        if idle < timeout:
+            IOLoop.current().call_later(timeout - idle, self.watch_idle)
+            return
+        self.upload.discard()
+        self.upload = None
+        self.request.connection.close()
 
     def data_received(self, chunk: bytes) -> None:
+        self.last_data = time.monotonic()
         if self.upload is None:
             return
         try:
@@ -264,13 +308,22 @@ class BagsHandler(ApiHandler):
         map_name = self.get_query_argument("map", "")
         if map_name:
             self.name_argument("map", map_name)
+        if build:
+            await self.check_map_write(map_name)
         upload, self.upload = self.upload, None
         try:
             record, created = await self.blocking(
-                commit_bag, self.context.store, robot, upload, self.principal.name
+                commit_bag,
+                self.context.store,
+                robot,
+                upload,
+                self.principal.name,
+                self.context.config.limits.max_odometry_jump_m,
             )
         except InvalidBag as error:
             raise ApiError(400, str(error)) from None
+        except BagOfAnotherRobot as error:
+            raise ApiError(409, f"{error.problem}: upload it with that robot's token") from None
         answer: dict[str, Any] = {"bag": bag_json(record), "created": created}
         if build:
             response = await self.blocking(
@@ -324,7 +377,9 @@ class MapHandler(ApiHandler):
     async def get(self, name: str, suffix: str | None) -> None:
         name = self.name_argument("map", name)
         version = self.number_argument("version", 0, integer=True, bounds=UINT32_RANGE)
-        region = tuple(self.number_argument(key, 0.0) for key in ("x", "y", "w", "h"))
+        region = tuple(
+            self.number_argument(key, 0.0, bounds=REGION_BOUNDS) for key in ("x", "y", "w", "h")
+        )
         form = suffix or ("ros" if self.wants_ros_binary() else "json")
         bridge = self.context.bridge
         listed = await self.blocking(bridge.call_server, "list_maps", map_name=name)
@@ -336,6 +391,13 @@ class MapHandler(ApiHandler):
                 404, f"map {name!r} has no version {version} (latest is {max(versions)})"
             )
         version = version or max(versions)
+        info = next(info for info in listed.maps if info.version == version)
+        region = snap_region(region, info)
+        if region[2] and region[3]:
+            try:
+                check_region(self.context.config.limits, region[2], region[3], info.resolution)
+            except LimitExceeded as error:
+                raise ApiError(400, str(error)) from None
 
         def make() -> bytes:
             grid = bridge.call_server(
@@ -361,6 +423,31 @@ class MapHandler(ApiHandler):
         if form == "zip":
             self.set_header("Content-Disposition", f'attachment; filename="{name}-{version}.zip"')
         self.finish(body)
+
+
+def snap_region(
+    region: tuple[float, float, float, float], info: Any
+) -> tuple[float, float, float, float]:
+    """(x, y, w, h) in metres as the whole cells of map ``info`` (a MapInfo) it covers, clipped
+    to the map: the same cells are one cache entry however the client spells the corners
+    (w=5000.000001 and w=5000 ask for one section). A region that misses the map, or has no
+    positive size, is passed on as it is for the server to refuse."""
+    x, y, width, height = region
+    if not (width and height):
+        return (0.0, 0.0, 0.0, 0.0)  # the whole map
+    resolution, origin = info.resolution, info.origin.position
+    col0 = max(math.floor(round((x - origin.x) / resolution, 6)), 0)
+    row0 = max(math.floor(round((y - origin.y) / resolution, 6)), 0)
+    col1 = min(math.ceil(round((x + width - origin.x) / resolution, 6)), info.width)
+    row1 = min(math.ceil(round((y + height - origin.y) / resolution, 6)), info.height)
+    if width < 0 or height < 0 or col0 >= col1 or row0 >= row1:
+        return region
+    return (
+        round(origin.x + col0 * resolution, 9),
+        round(origin.y + row0 * resolution, 9),
+        round((col1 - col0) * resolution, 9),
+        round((row1 - row0) * resolution, 9),
+    )
 
 
 @tornado.web.stream_request_body
@@ -409,7 +496,19 @@ class MapBuildHandler(MessageBodyHandler):
         if request.map_name not in ("", name):
             raise ApiError(400, "the map name is in the path; leave map_name out of the body")
         request.map_name = name
+        try:
+            check_build_request(
+                self.context.config.limits,
+                request.robots,
+                request.bag_ids,
+                request.particles,
+                request.passes,
+                request.tasks,
+            )
+        except LimitExceeded as error:
+            raise ApiError(400, str(error)) from None
         await self.check_build_scope(request)
+        await self.check_map_write(name)
         response = await self.blocking(bridge.call, service, request)
         if not response.success:
             raise ApiError(400, response.message)
@@ -473,7 +572,12 @@ class ServiceHandler(MessageBodyHandler):
             raise ApiError(403, f"{service} needs a token valid for every robot")
         service_class = await self.blocking(self.context.bridge.service_class, service)
         request = self.request_message(service_class._request_class)
+        robot = getattr(request, "robot", "")
+        if robot:
+            self.check_robot(robot)
         response = await self.blocking(self.context.bridge.call, service, request)
+        if hasattr(response, "bags"):  # list_bags: only the bags of the token's robots
+            response.bags = [bag for bag in response.bags if self.principal.may_act_for(bag.robot)]
         self.write_message(response)
 
 

@@ -79,11 +79,14 @@ class BodyCache:
             with self._lock:
                 if key in self._bodies:
                     return self._bodies[key]
-            body = make()  # outside the cache lock: encoding a large map takes a while
+            try:
+                body = make()  # outside the cache lock: encoding a large map takes a while
+            finally:  # a failed key keeps nothing behind
+                with self._lock:
+                    self._making.pop(key, None)
             with self._lock:
                 self._bodies[key] = body
                 self._size += len(body)
-                self._making.pop(key, None)
                 while self._size > self.max_bytes and len(self._bodies) > 1:
                     _, dropped = self._bodies.popitem(last=False)
                     self._size -= len(dropped)

@@ -12,8 +12,10 @@ from davinci.gateway.app import start_server
 from davinci.gateway.config import GatewayConfig
 from davinci.gateway.context import GatewayContext
 from davinci.gateway.ros_bridge import RosBridge
-from davinci.gateway.tokens import load_tokens
+from davinci.gateway.tokens import WatchedTokenFile
+from davinci.gateway.uploads import sweep_spool
 from davinci.ros.params import open_store_from_params
+from davinci.server.limits import Limits
 
 
 def optional_path(value: str) -> Path | None:
@@ -32,6 +34,10 @@ def config_from_params() -> GatewayConfig:
         max_upload_bytes=int(float(rospy.get_param("~max_upload_mb", 512)) * 2**20),
         rate=float(rospy.get_param("~rate_per_s", 50.0)),
         burst=int(rospy.get_param("~rate_burst", 200)),
+        ros_timeout_s=float(rospy.get_param("~ros_timeout_s", 30.0)),
+        upload_idle_timeout_s=float(rospy.get_param("~upload_idle_timeout_s", 30.0)),
+        default_map=rospy.get_param("~default_map", "building"),
+        limits=Limits.from_params(rospy.get_param),
     )
     services = rospy.get_param("~services", None)
     if services is not None:
@@ -50,10 +56,13 @@ def run() -> None:
         raise SystemExit(2)
     context = GatewayContext(
         config=config,
-        tokens=load_tokens(config.tokens_file),
+        tokens=WatchedTokenFile(config.tokens_file),
         store=open_store_from_params(config.state_dir),
         bridge=RosBridge(config.ros_timeout_s),
     )
+    # What a killed gateway (or collector) left: spool files of dead processes, store debris.
+    for leftover in sweep_spool(context.spool_root) + context.store.remove_debris():
+        rospy.logwarn(f"http_gateway: removed {leftover}, left by a process that was killed")
 
     async def serve() -> None:
         server = start_server(context)

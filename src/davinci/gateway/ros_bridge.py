@@ -8,6 +8,9 @@ transport like the node, never a second owner of the job queue.
 from __future__ import annotations
 
 import threading
+from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import TimeoutError as FuturesTimeout
 from typing import Any
 
 import genpy
@@ -24,6 +27,10 @@ NOT_FOUND_MESSAGES = ("unknown job id", "no map named", "has no version", "unkno
 
 class RosUnavailable(RuntimeError):
     """A service or topic that is not (or no longer) offered on the ROS graph."""
+
+
+class RosTimeout(RosUnavailable):
+    """A ROS call that did not answer within the bridge's timeout."""
 
 
 class ServerRefused(ValueError):
@@ -53,8 +60,13 @@ class LatchedTopic:
 
 
 class RosBridge:
-    def __init__(self, timeout_s: float = 30.0) -> None:
+    """ROS calls with a deadline: each runs on the bridge's own threads and is given up after
+    ``timeout_s`` (rospy's service calls have no timeout of their own), so a server that is
+    slow to answer one client leaves the gateway's workers free for the others."""
+
+    def __init__(self, timeout_s: float = 30.0, threads: int = 32) -> None:
         self.timeout_s = timeout_s
+        self._calls = ThreadPoolExecutor(threads, thread_name_prefix="ros-call")
         self._lock = threading.Lock()
         self._service_classes: dict[str, type] = {}
         self._topics: dict[str, LatchedTopic] = {}
@@ -71,7 +83,7 @@ class RosBridge:
             if service in self._service_classes:
                 return self._service_classes[service]
         try:
-            found = rosservice.get_service_class_by_name(service)
+            found = self._bounded(service, rosservice.get_service_class_by_name, service)
         except (rosservice.ROSServiceException, rosservice.ROSServiceIOException) as error:
             raise RosUnavailable(f"service {service} is not available: {error}") from None
         with self._lock:
@@ -79,13 +91,30 @@ class RosBridge:
         return found
 
     def call(self, service: str, request: genpy.Message) -> genpy.Message:
-        """Call ``service`` with ``request``; RosUnavailable if no node offers it."""
+        """Call ``service`` with ``request``; RosUnavailable if no node offers it, RosTimeout
+        if it does not answer in time, ServerRefused if it raised an error naming something
+        that does not exist (nav_msgs/GetMap has no other way to say "no such map")."""
         service_class = self.service_class(service)
+        proxy = rospy.ServiceProxy(service, service_class)
         try:
             rospy.wait_for_service(service, timeout=self.timeout_s)
-            return rospy.ServiceProxy(service, service_class)(request)
-        except (rospy.ROSException, rospy.ServiceException) as error:
+            return self._bounded(service, proxy, request)
+        except rospy.ServiceException as error:
+            if ServerRefused(str(error)).not_found:
+                raise ServerRefused(str(error)) from None
             raise RosUnavailable(f"service {service} failed: {error}") from None
+        except rospy.ROSException as error:
+            raise RosUnavailable(f"service {service} failed: {error}") from None
+
+    def _bounded(self, service: str, function: Callable[..., Any], *args: Any) -> Any:
+        future = self._calls.submit(function, *args)
+        try:
+            return future.result(timeout=self.timeout_s)
+        except FuturesTimeout:
+            future.cancel()
+            raise RosTimeout(
+                f"service {service} did not answer within {self.timeout_s:g} s (ros_timeout_s)"
+            ) from None
 
     def call_server(self, name: str, **fields: Any) -> genpy.Message:
         """Call the DAvinCi server's ``/davinci/<name>``; ServerRefused if it says no."""

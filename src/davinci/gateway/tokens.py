@@ -7,6 +7,11 @@ The file (``tokens_file:=PATH``; ``davinci token create`` writes entries)::
         sha256: 5f1c...           # SHA-256 of the token, hex; the token itself is never stored
         robots: [robot1]          # the robots it may act for; ["*"] = every robot
         scopes: [read, write]     # read: GET requests; write: uploads and map builds
+                                  # maps:NAME (or maps:*): may publish versions of map NAME
+
+A map's owners are the robots its versions were built from: a token with ``write`` may build a
+map that is new or owned only by its robots; any other map needs ``maps:NAME`` (or a token for
+every robot).
 
 Tokens are 256 random bits, so a plain SHA-256 is enough to keep them useless if the file leaks
 (slow password hashes exist for guessable secrets) and keeps checking a request cheap.
@@ -15,7 +20,10 @@ Tokens are 256 random bits, so a plain SHA-256 is enough to keep them useless if
 from __future__ import annotations
 
 import hashlib
+import logging
 import secrets
+import threading
+import time
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -26,8 +34,11 @@ from davinci.names import validate_name
 
 READ, WRITE = "read", "write"
 SCOPES = (READ, WRITE)
+MAP_SCOPE = "maps:"
+"""Prefix of a map write scope: ``maps:NAME``, or ``maps:*`` for every map."""
 ALL_ROBOTS = "*"
 TOKEN_PREFIX = "dvt_"
+LOG = logging.getLogger("davinci.gateway.tokens")
 
 
 @dataclass(frozen=True)
@@ -44,6 +55,15 @@ class Principal:
 
     def may_act_for(self, robot: str) -> bool:
         return self.all_robots or robot in self.robots
+
+    def may_write_map(self, name: str, owners: set[str]) -> bool:
+        """May this holder publish a version of map ``name``, whose versions were built from the
+        robots ``owners`` (empty: a new map)?"""
+        if WRITE not in self.scopes:
+            return False
+        if self.all_robots or {MAP_SCOPE + name, MAP_SCOPE + ALL_ROBOTS} & self.scopes:
+            return True
+        return owners <= self.robots
 
 
 def hash_token(token: str) -> str:
@@ -146,11 +166,25 @@ def _principal(path: str | Path, number: int, entry: object) -> Principal:
             except ValueError as error:
                 raise DataError(path, str(error), field=f"{where}.robots") from None
     scopes = entry.get("scopes")
-    if not isinstance(scopes, list) or not scopes or set(scopes) - set(SCOPES):
+    if not isinstance(scopes, list) or not scopes or not all(map(_is_scope, scopes)):
         raise DataError(
-            path, f"scopes must be a non-empty list of {SCOPES}", field=f"{where}.scopes"
+            path,
+            f"scopes must be a non-empty list of {SCOPES} or {MAP_SCOPE}NAME",
+            field=f"{where}.scopes",
         )
     return Principal(name, frozenset(robots), frozenset(scopes))
+
+
+def _is_scope(scope: object) -> bool:
+    if not isinstance(scope, str):
+        return False
+    if not scope.startswith(MAP_SCOPE):
+        return scope in SCOPES
+    name = scope.removeprefix(MAP_SCOPE)
+    try:
+        return name == ALL_ROBOTS or bool(validate_name("map", name))
+    except ValueError:
+        return False
 
 
 def _is_hex(text: str) -> bool:
@@ -159,3 +193,45 @@ def _is_hex(text: str) -> bool:
     except ValueError:
         return False
     return True
+
+
+class WatchedTokenFile:
+    """The registry of a tokens file, reloaded when the file changes (checked at most once per
+    ``check_every_s``), so tokens added or revoked take effect without a restart. A changed
+    file that does not load keeps the last good registry, and the error is logged."""
+
+    def __init__(self, path: str | Path, check_every_s: float = 1.0) -> None:
+        self.path = Path(path)
+        self.check_every_s = check_every_s
+        self._registry = load_tokens(self.path)
+        self._seen = self._stamp()
+        self._checked = time.monotonic()
+        self._lock = threading.Lock()
+
+    def _stamp(self) -> tuple[int, int] | None:
+        try:
+            stat = self.path.stat()
+        except OSError:
+            return None
+        return stat.st_mtime_ns, stat.st_size
+
+    def current(self) -> TokenRegistry:
+        with self._lock:
+            now = time.monotonic()
+            if now - self._checked >= self.check_every_s:
+                self._checked = now
+                stamp = self._stamp()
+                if stamp != self._seen:
+                    self._seen = stamp
+                    try:
+                        self._registry = load_tokens(self.path)
+                        LOG.info("reloaded %d token(s) from %s", len(self._registry), self.path)
+                    except DataError as error:
+                        LOG.error("kept the previous tokens: %s", error)
+            return self._registry
+
+    def authenticate(self, token: str) -> Principal | None:
+        return self.current().authenticate(token)
+
+    def __len__(self) -> int:
+        return len(self.current())

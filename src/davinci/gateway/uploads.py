@@ -1,19 +1,23 @@
 """Bag uploads: spooled to disk as they arrive, validated whole, then committed to the store.
 
 Nothing reaches the store before the bag has been checked: it must open with rosbags and hold
-the robot's laser scans and odometry (what a map job will read), else the upload is refused with
-the reason and the spooled file is deleted.
+the robot's laser scans and odometry that a map can be built from (davinci.io.validity, the rules
+map jobs apply too), else the upload is refused with the reason and the spooled file is deleted.
 """
 
 from __future__ import annotations
 
 import hashlib
+import os
+import shutil
 import uuid
 from pathlib import Path
 
 from davinci.io import open_scan_stream
 from davinci.io.errors import DataError
+from davinci.io.validity import check_usable
 from davinci.store import BagRecord, BagStore
+from davinci.store.bag_store import BagOfAnotherRobot
 
 
 class UploadTooLarge(ValueError):
@@ -56,26 +60,47 @@ class SpooledUpload:
         self.path.unlink(missing_ok=True)
 
 
+def sweep_spool(spool_root: Path) -> list[str]:
+    """Delete the spool folders (``<spool_root>/<pid>/``) of gateway processes that are gone, and
+    loose files of older gateways; returns what was deleted."""
+    removed = []
+    for entry in sorted(spool_root.glob("*")) if spool_root.is_dir() else []:
+        if entry.is_dir() and entry.name.isdigit() and _process_alive(int(entry.name)):
+            continue
+        if entry.is_dir():
+            shutil.rmtree(entry)
+        else:
+            entry.unlink()
+        removed.append(str(entry))
+    return removed
+
+
+def _process_alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
 def commit_bag(
-    store: BagStore, robot: str, upload: SpooledUpload, uploader: str
+    store: BagStore, robot: str, upload: SpooledUpload, uploader: str, max_jump_m: float
 ) -> tuple[BagRecord, bool]:
-    """Validate the spooled bag and put it in the store; (record, newly stored). InvalidBag if
-    the bag is unusable. The spooled file is deleted either way."""
+    """Validate the spooled bag, then put it in the store; (record, newly stored). InvalidBag if
+    the bag is unusable, BagOfAnotherRobot if its content is another robot's. Validation comes
+    before the store is asked about duplicates, so a bag is never matched (and its record
+    shown) before it has passed as ``robot``'s. The spooled file is deleted either way."""
     upload.close()
     try:
         if upload.size == 0:
             raise InvalidBag("the request body is empty: send the bag file as the body")
-        existing = store.get(upload.sha256[:16])
-        if existing is not None:
-            return existing, False
         try:
-            stream = open_scan_stream(upload.path, robot=robot)
-        except DataError as error:
-            raise InvalidBag(f"uploaded bag: {error.problem}") from None
-        if len(stream) == 0:
-            raise InvalidBag("uploaded bag: no laser scans with odometry")
-        try:
-            return store.put(robot, upload.path, uploader=uploader), True
+            check_usable(open_scan_stream(upload.path, robot=robot), max_jump_m)
+            return store.add(robot, upload.path, uploader=uploader)
+        except BagOfAnotherRobot:
+            raise
         except DataError as error:
             raise InvalidBag(f"uploaded bag: {error.problem}") from None
     finally:

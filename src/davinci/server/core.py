@@ -8,6 +8,7 @@ these methods and convert their records to messages. Requests that cannot be ser
 from __future__ import annotations
 
 import math
+import shutil
 import tempfile
 import threading
 import time
@@ -18,10 +19,19 @@ from typing import Any
 
 from davinci.backends import Backend, get_backend
 from davinci.io import ScanStream, open_scan_stream
+from davinci.io.errors import DataError
 from davinci.io.stream import concatenate_streams
+from davinci.io.validity import check_usable
 from davinci.maps import OccupancyMap
 from davinci.names import validate_name
 from davinci.server.jobs import Job, JobQueue
+from davinci.server.limits import (
+    LimitExceeded,
+    Limits,
+    check_build_request,
+    check_map_extent,
+    check_selected_bags,
+)
 from davinci.server.maps import MapRegistry, MapVersion
 from davinci.slam.config import SlamConfig
 
@@ -57,6 +67,8 @@ class ServerConfig:
     rebuild_after_s: float = 0.0
     """Periodic rebuilds: a map is rebuilt when new bags of its robots arrived and this many
     seconds passed since its last build (0 = only on request)."""
+    limits: Limits = field(default_factory=Limits)
+    """What one request or job may ask for (davinci.server.limits)."""
     rebuild_maps: dict[str, list[str]] = field(default_factory=dict)
     """Which maps the periodic trigger rebuilds, from which robots (default: the default map from
     every configured robot)."""
@@ -87,6 +99,11 @@ class DavinciServer:
         self._on_map = on_map
         state_dir = Path(config.state_dir)
         state_dir.mkdir(parents=True, exist_ok=True)
+        # A job's scratch space, owned by this server alone: what a killed one left goes now,
+        # before the queue re-runs its unfinished jobs.
+        self.work_dir = state_dir / "job-work"
+        shutil.rmtree(self.work_dir, ignore_errors=True)
+        self.work_dir.mkdir()
         self.maps = MapRegistry(state_dir / "maps", mirror=store)
         self.jobs = JobQueue(
             self._run_job,
@@ -113,7 +130,9 @@ class DavinciServer:
         tasks: int = 0,
         seed: int | None = None,
     ) -> Job:
-        """Queue a map-building job; zero/empty fields take the server's defaults."""
+        """Queue a map-building job; zero/empty fields take the server's defaults. Sizes are
+        checked against the limits before anything else (RequestError naming the limit)."""
+        self._check_limits(check_build_request, robots, bag_ids, particles, passes, tasks)
         map_name = map_name or self.config.default_map
         self._check_name("map", map_name)
         robots = list(robots) or ([] if bag_ids else list(self.config.robots))
@@ -139,6 +158,7 @@ class DavinciServer:
             "settings": settings,
         }
         records = self._select_bags(request)
+        self._check_limits(check_selected_bags, len(records))
         request["bag_ids"] = [record.bag_id for record in records]
         request["robots"] = sorted({record.robot for record in records})
         if len(request["robots"]) > 1:
@@ -244,13 +264,25 @@ class DavinciServer:
 
     def _run_job(self, job: Job, progress: Callable[[float, str], None]) -> int:
         records = self._select_bags(job.request)
+        limits = self.config.limits
+        check_selected_bags(limits, len(records))
         progress(0.0, f"reading {len(records)} bag(s)")
-        with tempfile.TemporaryDirectory(prefix=f"davinci-job-{job.job_id}-") as tmp:
+        with tempfile.TemporaryDirectory(prefix=f"{job.job_id}-", dir=self.work_dir) as tmp:
             streams = []
             for record in records:
                 local = self.store.fetch(record.bag_id, Path(tmp) / f"{record.bag_id}.bag")
-                streams.append(open_scan_stream(local, robot=record.robot))
+                try:
+                    streams.append(open_scan_stream(local, robot=record.robot))
+                    check_usable(streams[-1], limits.max_odometry_jump_m)
+                except DataError as error:  # named by its id, not by the scratch copy's path
+                    raise RequestError(f"bag {record.bag_id}: {error.problem}") from None
             stream = concatenate_streams(streams)
+            check_map_extent(
+                limits,
+                stream.odom_poses()[:, :2],
+                stream.max_range,
+                job.request["settings"]["resolution"],
+            )
             outdir = Path(tmp) / "map"
             backend = get_backend(self.config.backend, **self.config.backend_options)
             self._build_map_files(stream, job.request["settings"], backend, outdir, progress)
@@ -262,6 +294,12 @@ class DavinciServer:
         self.jobs.shutdown()
 
     # ---- validation --------------------------------------------------------------------------
+
+    def _check_limits(self, check: Callable[..., None], *args: Any) -> None:
+        try:
+            check(self.config.limits, *args)
+        except LimitExceeded as error:
+            raise RequestError(str(error)) from None
 
     def _check_name(self, kind: str, name: str) -> None:
         try:

@@ -26,6 +26,7 @@ from davinci.ros.params import float_list, open_store_from_params, robot_list
 from davinci.server.building import build_map_files
 from davinci.server.core import DavinciServer, MapDefaults, RequestError, ServerConfig
 from davinci.server.jobs import STATES, Job
+from davinci.server.limits import Limits
 from davinci.server.maps import MapVersion
 from davinci.srv import (
     BuildMap,
@@ -248,6 +249,7 @@ def config_from_params() -> ServerConfig:
         backend=rospy.get_param("~backend", "local"),
         backend_options=backend_options(),
         defaults=defaults,
+        limits=Limits.from_params(rospy.get_param),
         rebuild_after_s=60.0 * float(rospy.get_param("~rebuild_after_min", 0.0)),
     )
 

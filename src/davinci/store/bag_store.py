@@ -18,14 +18,22 @@ import time
 from pathlib import Path
 from typing import BinaryIO
 
+from davinci.io.errors import DataError
 from davinci.store.area import FileArea
-from davinci.store.bag_info import read_bag_info, sha256_of
+from davinci.store.bag_info import read_bag_info
 from davinci.store.names import ROBOT, validate_key, validate_robot
 from davinci.store.record import BagRecord, day_of
 
 BAGS = "bags"
 IDS = f"{BAGS}/_by_id"  # no robot name starts with "_"
 ID_LENGTH = 16
+CLAIM_WAIT_S = 60.0
+"""Seconds a writer waits for the record of a bag another writer claimed before taking over."""
+DEBRIS_AGE_S = 120.0
+
+
+class BagOfAnotherRobot(DataError):
+    """The content is already stored as another robot's bag (one content, one owner)."""
 
 
 class BagStore:
@@ -40,14 +48,34 @@ class BagStore:
 
     def put(self, robot: str, local_path: str | Path, uploader: str = "") -> BagRecord:
         """Store the bag at ``local_path`` for ``robot``; DataError if it is not a usable bag."""
+        return self.add(robot, local_path, uploader)[0]
+
+    def add(self, robot: str, local_path: str | Path, uploader: str = "") -> tuple[BagRecord, bool]:
+        """Store the bag at ``local_path`` for ``robot``: (its record, whether it was new).
+
+        One content is one record, however many writers race: each first claims the bag's id
+        (``_by_id/<bag_id>``, created only if absent), and the one that gets it stores the
+        bag; the others wait for its record. BagOfAnotherRobot if the content is another
+        robot's bag; DataError if it is not a usable bag.
+        """
         validate_robot(robot)
-        local_path = Path(local_path)
-        existing = self.get(sha256_of(local_path)[:ID_LENGTH]) if local_path.is_file() else None
-        if existing is not None:
-            return existing
         info = read_bag_info(local_path)
         bag_id = info.sha256[:ID_LENGTH]
         folder = f"{BAGS}/{robot}/{day_of(info.start)}"
+        claim = folder.removeprefix(f"{BAGS}/").encode()
+        deadline = time.monotonic() + CLAIM_WAIT_S
+        while not self.area.create_exclusive(f"{IDS}/{bag_id}", claim):
+            existing = self.get(bag_id)
+            if existing is not None:
+                if existing.robot != robot:
+                    raise BagOfAnotherRobot(
+                        local_path, "the bag is already stored for another robot"
+                    )
+                return existing, False
+            if time.monotonic() > deadline:  # a claim whose writer died: debris, taken over
+                self.area.remove(f"{IDS}/{bag_id}")
+                deadline = time.monotonic() + CLAIM_WAIT_S
+            time.sleep(0.05)
         record = BagRecord(
             bag_id=bag_id,
             robot=robot,
@@ -60,22 +88,54 @@ class BagStore:
             uploader=uploader,
             uploaded=time.time(),
         )
-        self.area.write_atomic(record.path, local_path)
-        self.area.write_atomic(f"{folder}/{bag_id}.json", record.to_json().encode())
-        self.area.write_atomic(f"{IDS}/{bag_id}", folder.removeprefix(f"{BAGS}/").encode())
-        return record
+        try:
+            self.area.write_atomic(record.path, Path(local_path))
+            self.area.write_atomic(f"{folder}/{bag_id}.json", record.to_json().encode())
+        except BaseException:
+            self.area.remove(f"{IDS}/{bag_id}")
+            raise
+        return record, True
+
+    def remove_debris(self, older_than_s: float = DEBRIS_AGE_S) -> list[str]:
+        """Delete what writers killed mid-way left behind (hidden temporary files, bags with no
+        record, id claims with no record), once untouched for ``older_than_s``; returns the keys.
+
+        The age keeps a writer that is still at work (another process) safe from the sweep.
+        """
+        removed = []
+        for robot in self.area.list_dir(BAGS):
+            if not ROBOT.fullmatch(robot):
+                continue
+            for day in self.area.list_dir(f"{BAGS}/{robot}"):
+                folder = f"{BAGS}/{robot}/{day}"
+                ages = self.area.ages(folder)
+                for name, age in ages.items():
+                    stem = name.removesuffix(".bag")
+                    orphan = name.endswith(".bag") and f"{stem}.json" not in ages
+                    if age > older_than_s and (name.startswith(".") or orphan):
+                        self.area.remove_entry(folder, name)
+                        removed.append(f"{folder}/{name}")
+        claims = self.area.ages(IDS)
+        for bag_id, age in claims.items():
+            if age > older_than_s and (bag_id.startswith(".") or self.get(bag_id) is None):
+                self.area.remove_entry(IDS, bag_id)
+                removed.append(f"{IDS}/{bag_id}")
+        return removed
 
     def get(self, bag_id: str) -> BagRecord | None:
         """The record of ``bag_id``, or None if the store has no such bag."""
         if not isinstance(bag_id, str) or len(bag_id) != ID_LENGTH or not _is_hex(bag_id):
             return None
-        if not self.area.exists(f"{IDS}/{bag_id}"):
+        try:
+            if not self.area.exists(f"{IDS}/{bag_id}"):
+                return None
+            folder = self.area.read_bytes(f"{IDS}/{bag_id}").decode()
+            metadata = f"{BAGS}/{folder}/{bag_id}.json"
+            if not self.area.exists(metadata):
+                return None  # claimed, not yet (or never, if its writer died) committed
+            return BagRecord.from_json(self.area.read_bytes(metadata).decode())
+        except FileNotFoundError:
             return None
-        folder = self.area.read_bytes(f"{IDS}/{bag_id}").decode()
-        metadata = f"{BAGS}/{folder}/{bag_id}.json"
-        if not self.area.exists(metadata):
-            return None
-        return BagRecord.from_json(self.area.read_bytes(metadata).decode())
 
     def metadata(self, bag_id: str) -> BagRecord:
         """Like :meth:`get`, but a missing bag is a KeyError naming it."""

@@ -7,13 +7,14 @@ start` prints the export, and :meth:`ClusterConfig.client_env` builds it.
 
 from __future__ import annotations
 
+import time
 import uuid
 from pathlib import Path
 from typing import Any, BinaryIO
 from urllib.parse import urlparse
 
 from davinci.hadoop.errors import HdfsUnavailableError
-from davinci.store.names import validate_key
+from davinci.store.names import validate_entry_name, validate_key
 
 CHUNK = 4 << 20
 
@@ -80,6 +81,48 @@ class HdfsArea:
             if self._fs.exists(temporary):
                 self._fs.delete(temporary, False)
             raise
+
+    def create_exclusive(self, key: str, data: bytes) -> bool:
+        """Write ``data`` at ``key`` unless something is there already; False if it was (an HDFS
+        rename never replaces its target, so of two racing writers one wins)."""
+        target = self.path(key)
+        folder, name = target.rsplit("/", 1)
+        self._fs.create_directory(folder)
+        temporary = f"{folder}/.{name}.{uuid.uuid4().hex}.tmp"
+        with self._fs.open_file(temporary, "wb") as out:
+            out.write(data)
+        try:
+            self._fs.rename(temporary, target)
+            return True
+        except OSError:
+            if self._fs.exists(target):
+                return False
+            raise
+        finally:
+            if self._fs.exists(temporary):
+                self._fs.delete(temporary, False)
+
+    def remove(self, key: str) -> None:
+        path = self.path(key)
+        if self._fs.exists(path):
+            self._fs.delete(path, False)
+
+    def remove_entry(self, folder: str, name: str) -> None:
+        """Delete file ``name`` (hidden ones too: temporary files) directly in ``folder``."""
+        path = f"{self.path(folder)}/{validate_entry_name(name)}"
+        if self._fs.exists(path):
+            self._fs.delete(path, False)
+
+    def ages(self, key: str) -> dict[str, float]:
+        """Every file directly under ``key``, hidden ones included, with seconds since written."""
+        path = self.path(key)
+        if not self._fs.exists(path):
+            return {}
+        now = time.time()
+        return {
+            entry["name"].rstrip("/").rsplit("/", 1)[-1]: now - entry["last_mod"]
+            for entry in self._fs.list_directory(path)
+        }
 
     def read_bytes(self, key: str) -> bytes:
         with self._fs.open_file(self.path(key), "rb") as stream:

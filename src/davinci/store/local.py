@@ -5,10 +5,11 @@ from __future__ import annotations
 import os
 import shutil
 import tempfile
+import time
 from pathlib import Path
 from typing import BinaryIO
 
-from davinci.store.names import validate_key
+from davinci.store.names import validate_entry_name, validate_key
 
 
 class LocalArea:
@@ -37,6 +38,38 @@ class LocalArea:
         except BaseException:
             Path(temporary).unlink(missing_ok=True)
             raise
+
+    def create_exclusive(self, key: str, data: bytes) -> bool:
+        """Write ``data`` at ``key`` unless something is there already; False if it was."""
+        target = self._path(key)
+        target.parent.mkdir(parents=True, exist_ok=True)
+        fd, temporary = tempfile.mkstemp(prefix=f".{target.name}.", dir=target.parent)
+        try:
+            with os.fdopen(fd, "wb") as out:
+                out.write(data)
+                out.flush()
+                os.fsync(out.fileno())
+            os.link(temporary, target)  # atomic, and never replaces
+            return True
+        except FileExistsError:
+            return False
+        finally:
+            Path(temporary).unlink(missing_ok=True)
+
+    def remove(self, key: str) -> None:
+        self._path(key).unlink(missing_ok=True)
+
+    def remove_entry(self, folder: str, name: str) -> None:
+        """Delete file ``name`` (hidden ones too: temporary files) directly in ``folder``."""
+        (self._path(folder) / validate_entry_name(name)).unlink(missing_ok=True)
+
+    def ages(self, key: str) -> dict[str, float]:
+        """Every file directly under ``key``, hidden ones included, with seconds since written."""
+        path = self._path(key)
+        if not path.is_dir():
+            return {}
+        now = time.time()
+        return {entry.name: now - entry.stat().st_mtime for entry in path.iterdir()}
 
     def read_bytes(self, key: str) -> bytes:
         return self._path(key).read_bytes()

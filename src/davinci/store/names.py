@@ -28,3 +28,10 @@ def validate_key(key: str) -> str:
             "hold only letters, digits, '_', '-' or '.' (no '..', empty or hidden segments)"
         )
     return key
+
+
+def validate_entry_name(name: str) -> str:
+    """``name`` if it names a file directly in a folder (hidden names allowed: temporary files)."""
+    if not name or "/" in name or name in (".", ".."):
+        raise ValueError(f"not a file name in a folder: {name!r}")
+    return name
