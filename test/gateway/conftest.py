@@ -194,7 +194,12 @@ def gateway(
 ) -> Iterator[RunningGateway]:
     """The real http_gateway node beside the server (uploads limited to 8 MB for the tests)."""
     running = start_gateway(
-        server_state, tokens, server_state / "gateway.log", max_upload_mb=8, rate_per_s=1000
+        server_state,
+        tokens,
+        server_state / "gateway.log",
+        max_upload_mb=8,
+        rate_per_s=1000,
+        upload_idle_timeout_s=5,
     )
     wait_for_health(running.url, running.node)
     yield running

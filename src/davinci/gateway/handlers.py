@@ -417,6 +417,7 @@ class MapHandler(ApiHandler):
         )
         self.set_header("Content-Type", CONTENT_TYPES[form])
         self.set_header("X-Map-Version", str(version))
+        self.set_header("X-Map-Region", ",".join(f"{value:.9g}" for value in region))
         if form == "ros":
             self.set_header("X-ROS-Type", OccupancyGrid._type)
             self.set_header("X-ROS-MD5", OccupancyGrid._md5sum)
