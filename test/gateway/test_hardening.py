@@ -5,6 +5,7 @@ region requests, no token in the log, idle uploads dropped, tokens reloaded."""
 from __future__ import annotations
 
 import os
+import select
 import socket
 import time
 from concurrent.futures import ThreadPoolExecutor
@@ -196,3 +197,29 @@ def test_an_idle_upload_is_dropped_and_its_spool_file_deleted(gateway, server_st
     assert waited < 45
     spool = server_state / "gateway-uploads"
     assert [path for path in spool.rglob("*") if path.is_file()] == []
+
+
+def test_a_chunked_upload_far_over_the_limit_gets_a_413_naming_it(gateway, server_state):
+    port = int(gateway.url.rsplit(":", 1)[1])
+    header = gateway.tokens.header("robot1")["Authorization"]
+    chunk = b"\0" * 2**20
+    answer = b""
+    with socket.create_connection(("127.0.0.1", port)) as raw:
+        raw.sendall(
+            f"POST /api/v1/bags?robot=robot1 HTTP/1.1\r\nHost: x\r\nAuthorization: {header}\r\n"
+            "Transfer-Encoding: chunked\r\n\r\n".encode()
+        )
+        for _ in range(64):  # 64 MB against the fixture's 8 MB limit, with no Content-Length
+            if select.select([raw], [], [], 0.05)[0]:
+                answer = raw.recv(65536)
+                break
+            try:
+                raw.sendall(f"{len(chunk):x}\r\n".encode() + chunk + b"\r\n")
+            except (BrokenPipeError, ConnectionResetError):
+                break
+        if not answer and select.select([raw], [], [], 10)[0]:
+            answer = raw.recv(65536)
+    assert answer.startswith(b"HTTP/1.1 413"), answer[:200]
+    assert b"the limit is 8388608" in answer
+    time.sleep(0.5)
+    assert [path for path in (server_state / "gateway-uploads").rglob("*") if path.is_file()] == []

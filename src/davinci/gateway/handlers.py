@@ -42,6 +42,8 @@ ROS_TIME_RANGE = (0.0, float(2**32 - 1))
 """Seconds a ROS time can hold (uint32 secs): the range of bag and job stamps."""
 REGION_BOUNDS = (-1e6, 1e6)
 """Metres a region's corner and size may reach (1000 km: beyond any building)."""
+CELL_INSET = 1e-6
+"""Fraction of a cell a snapped region is shrunk by when the server is asked for it."""
 Result = TypeVar("Result")
 
 
@@ -250,13 +252,15 @@ class BagsHandler(ApiHandler):
         self.check_robot(robot)
         limit = self.context.config.max_upload_bytes
         # A body somewhat over the limit is read and dropped, so the client gets to read the 413
-        # (most stop reading answers until they have sent their body); far over it, the
-        # connection is closed at once rather than read to the end.
-        drain_limit = 2 * limit + 2**20
+        # (most stop reading answers until they have sent their body); far over it, the 413 is
+        # sent at once and the connection closed rather than read to the end. The handler
+        # counts a chunked body itself: tornado's own body limit would answer a bare 400.
+        self.drain_limit = 2 * limit + 2**20
         length = self.request.headers.get("Content-Length", "")
-        if length.isdigit() and int(length) > drain_limit:
+        if length.isdigit() and int(length) > self.drain_limit:
             raise ApiError(413, f"the bag is {length} bytes; uploads are limited to {limit}")
-        self.request.connection.set_max_body_size(drain_limit)
+        self.request.connection.set_max_body_size(2**62)
+        self.received = 0
         self.upload = SpooledUpload(self.context.spool_dir, limit)
         self.last_data = time.monotonic()
         self.watch_idle()
@@ -277,6 +281,11 @@ class BagsHandler(ApiHandler):
 
     def data_received(self, chunk: bytes) -> None:
         self.last_data = time.monotonic()
+        self.received += len(chunk)
+        if self.received > self.drain_limit and not self._finished:
+            limit = self.context.config.max_upload_bytes
+            error = ApiError(413, f"the bag is over {self.received} bytes; the limit is {limit}")
+            self.send_error(413, exc_info=(ApiError, error, None))
         if self.upload is None:
             return
         try:
@@ -335,8 +344,11 @@ class BagsHandler(ApiHandler):
     def on_finish(self) -> None:
         if self.upload is not None:  # the request ended before post() took the upload
             self.upload.discard()
+            self.upload = None
 
-    on_connection_close = on_finish
+    def on_connection_close(self) -> None:
+        self.on_finish()
+        super().on_connection_close()  # ends the wait for the rest of the body
 
 
 class BagHandler(ApiHandler):
@@ -399,15 +411,18 @@ class MapHandler(ApiHandler):
             except LimitExceeded as error:
                 raise ApiError(400, str(error)) from None
 
+        # Asked for just inside the cells' borders, so that float error never adds a neighbour.
+        inset = CELL_INSET * info.resolution if region[2] and region[3] else 0.0
+
         def make() -> bytes:
             grid = bridge.call_server(
                 "get_map_section",
                 map_name=name,
                 version=version,
-                x=region[0],
-                y=region[1],
-                width=region[2],
-                height=region[3],
+                x=region[0] + inset,
+                y=region[1] + inset,
+                width=region[2] - 2 * inset,
+                height=region[3] - 2 * inset,
             ).map
             trajectory = self.context.trajectory(name, version) if form == "png" else None
             return encode_map(grid, form, trajectory)
