@@ -4,21 +4,27 @@ region requests, no token in the log, idle uploads dropped, tokens reloaded."""
 
 from __future__ import annotations
 
+import json
 import os
 import select
 import socket
 import time
 from concurrent.futures import ThreadPoolExecutor
+from dataclasses import asdict
 from pathlib import Path
 
 import pytest
+import rospy
+from nav_msgs.srv import GetMap
 from testpaths import INTEL_LOG
 
 from davinci.gateway.tokens import add_token
 from davinci.io import open_scan_stream
 from davinci.io.bag import write_bag
+from davinci.srv import ListMaps, ListMapsResponse
 from davinci.store import open_store
 
+from .conftest import start_gateway, wait_for_health
 from .http_client import api, request
 
 
@@ -223,3 +229,86 @@ def test_a_chunked_upload_far_over_the_limit_gets_a_413_naming_it(gateway, serve
     assert b"the limit is 8388608" in answer
     time.sleep(0.5)
     assert [path for path in (server_state / "gateway-uploads").rglob("*") if path.is_file()] == []
+
+
+@pytest.fixture(scope="module")
+def gateway_with_test_services(davinci_server, ros_test_node, server_state, tokens):
+    """A second gateway whose allow-list adds two services of this test process: one that
+    answers after 8 s, and a nav_msgs/GetMap that has no map (as the server's static_map)."""
+
+    def slow(request):
+        time.sleep(8)
+        return ListMapsResponse(success=True, message="late")
+
+    def no_map(request):
+        raise rospy.ServiceException("no map named 'nowhere' (maps: none)")
+
+    services = [
+        rospy.Service("/hardening/slow_list_maps", ListMaps, slow),
+        rospy.Service("/hardening/static_map", GetMap, no_map),
+    ]
+    allowed = {"/hardening/slow_list_maps": "read", "/hardening/static_map": "read"}
+    running = start_gateway(
+        server_state,
+        tokens,
+        server_state / "gateway-test-services.log",
+        services=json.dumps(allowed),
+        ros_timeout_s=2,
+    )
+    wait_for_health(running.url, running.node)
+    yield running
+    running.node.stop()
+    for service in services:
+        service.shutdown()
+
+
+def test_a_slow_ros_call_is_a_504_and_blocks_no_one_else(gateway_with_test_services, built_map):
+    running = gateway_with_test_services
+    finished: list[str] = []
+
+    def slow_call() -> int:
+        answer = api(running, "POST", "/services/hardening/slow_list_maps", json_body={})
+        finished.append("slow")
+        return answer
+
+    with ThreadPoolExecutor(3) as pool:
+        slow = [pool.submit(slow_call) for _ in range(3)]
+        time.sleep(0.3)
+        maps = api(running, "GET", "/maps")
+        finished.append("maps")
+        answers = [future.result() for future in slow]
+    assert maps.status == 200
+    assert finished[0] == "maps"  # answered while the slow calls were still waiting
+    for answer in answers:
+        assert answer.status == 504
+        assert "did not answer within 2 s (ros_timeout_s)" in answer.error
+
+
+def test_static_map_where_no_map_exists_is_404(gateway_with_test_services):
+    answer = api(gateway_with_test_services, "POST", "/services/hardening/static_map", json_body={})
+    assert answer.status == 404, answer.body
+    assert "no map named 'nowhere'" in answer.error
+
+
+def test_a_restarted_gateway_sweeps_what_a_killed_one_left(
+    davinci_server, tokens, intel_bag, tmp_path
+):
+    state = tmp_path / "state"
+    store = open_store("local", root=state / "store")
+    kept = store.put("robot1", intel_bag)
+    folder = (Path(store.location) / kept.path).parent
+    dead = state / "gateway-uploads" / "999999999"  # a pid no process has
+    dead.mkdir(parents=True)
+    (dead / "a1b2.bag").write_bytes(b"half an upload")
+    debris = [folder / ".9f3c.bag.k2j1", folder / "00000000000000ab.bag"]
+    for path in debris:
+        path.write_bytes(b"left by a kill -9")
+        os.utime(path, (time.time() - 3600, time.time() - 3600))
+    running = start_gateway(state, tokens, tmp_path / "gateway.log")
+    try:
+        wait_for_health(running.url, running.node)
+        assert not dead.exists()
+        assert not any(path.exists() for path in debris)
+        assert api(running, "GET", f"/bags/{kept.bag_id}").json() == asdict(kept)
+    finally:
+        running.node.stop()

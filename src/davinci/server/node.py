@@ -258,6 +258,8 @@ def main() -> int:
     rospy.init_node("davinci_server")
     config = config_from_params()
     store = open_store_from_params(config.state_dir)
+    for leftover in store.remove_debris():
+        rospy.logwarn(f"davinci_server: removed {leftover}, left by a process that was killed")
     ServerNode(functools.partial(DavinciServer, config, store, build_map_files))
     rospy.spin()
     return 0
