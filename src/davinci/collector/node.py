@@ -19,6 +19,7 @@ import itertools
 import os
 import signal
 import subprocess
+import sys
 import threading
 import time
 from pathlib import Path
@@ -77,15 +78,16 @@ class RobotCollector:
         duration, size = self._split
         self.recorder_name = next(self._names)
         command = [
+            sys.executable, "-m", "davinci.collector.leash", "--",
             # Small chunks: a recorder killed outright loses only what it had not written.
             "rosbag", "record", "--split", f"--duration={duration:g}", f"--size={size}",
             "--chunksize=64",
             "-o", str(self.spool_dir / self.robot), "-e", topic_pattern(self.robot),
             f"__name:={self.recorder_name}",
         ]  # fmt: skip
-        # In the collector's process group: roslaunch stops a node with killpg, so the recorder
-        # gets the same SIGINT (and closes its bag), or the same SIGKILL, never outlives it.
-        return subprocess.Popen(command, stdout=subprocess.DEVNULL)
+        # On a leash, in a process group of its own: the collector stops it (SIGINT, so it
+        # closes its bag), and the leash stops it when the collector dies, even of SIGKILL.
+        return subprocess.Popen(command, stdout=subprocess.DEVNULL, start_new_session=True)
 
     def _heard(self, message) -> None:
         self._last_message = time.monotonic()
@@ -171,13 +173,14 @@ def stop_orphan_recorders(robot: str, timeout: float = 30.0) -> None:
 
 
 def stop_recorder(recorder: subprocess.Popen) -> None:
-    """Stop a recorder so that it closes its bag (rosbag record does on SIGINT)."""
+    """Stop a recorder so that it closes its bag (rosbag record does on SIGINT; the leash
+    passes it on), and kill its whole process group if it does not."""
     if recorder.poll() is None:
         recorder.send_signal(signal.SIGINT)
         try:
-            recorder.wait(timeout=20)
+            recorder.wait(timeout=40)
         except subprocess.TimeoutExpired:
-            recorder.kill()
+            os.killpg(recorder.pid, signal.SIGKILL)
             recorder.wait()
 
 
