@@ -37,6 +37,8 @@
   <arg name="max_number_digits" default="40" doc="digits of a number in a JSON request body"/>
   <arg name="ros_timeout_s" default="30" doc="gateway: longest wait for one ROS call (then 504)"/>
   <arg name="upload_idle_timeout_s" default="30" doc="gateway: drop an upload silent this long"/>
+  <arg name="rate_per_s" default="50" doc="gateway: requests per second per token, sustained"/>
+  <arg name="rate_burst" default="200" doc="gateway: requests a token may send at once"/>
 
   <!-- respawned when it dies (even of SIGKILL): it re-queues the jobs it had not finished -->
   <node pkg="davinci" type="davinci_server" name="davinci_server" output="screen" respawn="true"
@@ -91,6 +93,8 @@
     <param name="default_map" value="$(arg default_map)"/>
     <param name="ros_timeout_s" value="$(arg ros_timeout_s)"/>
     <param name="upload_idle_timeout_s" value="$(arg upload_idle_timeout_s)"/>
+    <param name="rate_per_s" value="$(arg rate_per_s)"/>
+    <param name="rate_burst" value="$(arg rate_burst)"/>
     <param name="max_robots_per_job" value="$(arg max_robots_per_job)"/>
     <param name="max_bags_per_job" value="$(arg max_bags_per_job)"/>
     <param name="max_particles" value="$(arg max_particles)"/>

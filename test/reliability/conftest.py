@@ -18,3 +18,11 @@ def long_bag(tmp_path_factory) -> Path:
     path = tmp_path_factory.mktemp("reliability") / "intel-300.bag"
     write_bag(path, open_scan_stream(INTEL_LOG)[:300], robot="robot1")
     return path
+
+
+@pytest.fixture(scope="session")
+def intel_bag_60(tmp_path_factory) -> bytes:
+    """The first 60 Intel scans as robot1's bag, as bytes to upload."""
+    path = tmp_path_factory.mktemp("reliability") / "intel-60.bag"
+    write_bag(path, open_scan_stream(INTEL_LOG)[:60], robot="robot1")
+    return path.read_bytes()

@@ -171,6 +171,10 @@ class ApiHandler(tornado.web.RequestHandler):
             return json_to_message(message_class, self.json_body(), "request")
         except ConversionError as error:
             raise ApiError(400, str(error)) from None
+        except (TypeError, ValueError) as error:  # e.g. genpy refusing a negative time
+            raise ApiError(
+                400, f"the request does not fit {message_class._type}: {error}"
+            ) from None
 
     def wants_ros_binary(self) -> bool:
         return ROS_BINARY in self.request.headers.get("Accept", "")
@@ -280,6 +284,8 @@ class BagsHandler(ApiHandler):
         self.request.connection.close()
 
     def data_received(self, chunk: bytes) -> None:
+        if self.request.method != "POST":
+            return  # not an upload: answered 405, its body (within max_request_bytes) dropped
         self.last_data = time.monotonic()
         self.received += len(chunk)
         if self.received > self.drain_limit and not self._finished:

@@ -13,7 +13,9 @@ ERROR_STATUSES = {
     "403": "The token lacks the scope or robot",
     "404": "No such resource",
     "429": "Rate limit exceeded (see Retry-After)",
+    "409": "The bag is already stored for another robot",
     "503": "The ROS service or the store is unavailable",
+    "504": "The ROS service did not answer within the gateway's ros_timeout_s",
 }
 
 
@@ -27,7 +29,7 @@ def _ref(name: str) -> dict[str, str]:
 
 def _responses(ok: dict[str, Any], *errors: str) -> dict[str, Any]:
     responses = dict(ok)
-    for status in ("400", "401", "403", "429", *errors):
+    for status in ("400", "401", "403", "429", "504", *errors):
         responses[status] = {"description": ERROR_STATUSES[status], **_json(_ref("Error"))}
     return responses
 
@@ -220,6 +222,7 @@ def openapi_document(services: dict[str, str], topics: tuple[str, ...]) -> dict[
                         },
                     },
                     "404",
+                    "409",
                     "503",
                 ),
             },

@@ -7,6 +7,8 @@ transport like the node, never a second owner of the job queue.
 
 from __future__ import annotations
 
+import io
+import struct
 import threading
 from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
@@ -18,6 +20,7 @@ import rospy
 import rosservice
 import rostopic
 
+from davinci.gateway.message_conversion import ConversionError
 from davinci.msg import JobStatus
 
 SERVER_NAMESPACE = "/davinci"
@@ -96,6 +99,11 @@ class RosBridge:
         that does not exist (nav_msgs/GetMap has no other way to say "no such map")."""
         service_class = self.service_class(service)
         proxy = rospy.ServiceProxy(service, service_class)
+        try:
+            request.serialize(io.BytesIO())  # a field out of its type's range is the client's
+        except (genpy.SerializationError, struct.error, TypeError, ValueError) as error:
+            message = f"the request does not fit {service_class._type}: {error}"
+            raise ConversionError(message) from None
         try:
             rospy.wait_for_service(service, timeout=self.timeout_s)
             return self._bounded(service, proxy, request)
