@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import multiprocessing
+import subprocess
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
@@ -10,6 +11,7 @@ import pytest
 from store_contract import BagStoreContract, make_bags
 
 from davinci.store import BagStore, open_store
+from davinci.store.writer import HOST, writer_tag
 
 
 class TestLocalBagStore(BagStoreContract):
@@ -66,3 +68,23 @@ def test_debris_of_killed_writers_is_swept_and_records_kept(tmp_path: Path) -> N
     assert not claim.exists()
     assert store.get(kept.bag_id) == kept
     assert store.add("robot1", second)[1] is True  # nothing stale blocks a real upload
+
+
+def test_debris_of_a_dead_writer_goes_at_once_and_a_live_ones_stays(tmp_path: Path) -> None:
+    first, _ = make_bags(tmp_path)
+    store = open_store("local", root=tmp_path / "store")
+    folder = (Path(store.location) / store.put("robot1", first).path).parent
+    gone = folder / f".ab.bag.{HOST}-{dead_pid()}.x1"
+    mine = folder / f".cd.bag.{writer_tag()}.x2"
+    for path in (gone, mine):
+        path.write_bytes(b"partial")
+    assert store.remove_debris(older_than_s=3600) == [
+        f"{folder.relative_to(store.location)}/{gone.name}"
+    ]
+    assert mine.exists()
+
+
+def dead_pid() -> int:
+    process = subprocess.Popen(["true"])
+    process.wait()
+    return process.pid

@@ -23,6 +23,7 @@ from davinci.store.area import FileArea
 from davinci.store.bag_info import read_bag_info
 from davinci.store.names import ROBOT, validate_key, validate_robot
 from davinci.store.record import BagRecord, day_of
+from davinci.store.writer import writer_gone, writer_tag
 
 BAGS = "bags"
 IDS = f"{BAGS}/_by_id"  # no robot name starts with "_"
@@ -62,7 +63,7 @@ class BagStore:
         info = read_bag_info(local_path)
         bag_id = info.sha256[:ID_LENGTH]
         folder = f"{BAGS}/{robot}/{day_of(info.start)}"
-        claim = folder.removeprefix(f"{BAGS}/").encode()
+        claim = f"{folder.removeprefix(f'{BAGS}/')}\n{writer_tag()}".encode()
         deadline = time.monotonic() + CLAIM_WAIT_S
         while not self.area.create_exclusive(f"{IDS}/{bag_id}", claim):
             existing = self.get(bag_id)
@@ -98,11 +99,23 @@ class BagStore:
 
     def remove_debris(self, older_than_s: float = DEBRIS_AGE_S) -> list[str]:
         """Delete what writers killed mid-way left behind (hidden temporary files, bags with no
-        record, id claims with no record), once untouched for ``older_than_s``; returns the keys.
+        record, id claims with no record); returns the keys.
 
-        The age keeps a writer that is still at work (another process) safe from the sweep.
+        An entry goes at once when it carries the tag of a writer of this host that is gone
+        (davinci.store.writer), else once untouched for ``older_than_s``: a writer that is still
+        at work, in another process or on another host, is safe from the sweep.
         """
+        claims = {
+            bag_id: self._claim(bag_id) if not bag_id.startswith(".") else bag_id
+            for bag_id in self.area.ages(IDS)
+        }
         removed = []
+
+        def sweep(folder: str, name: str, age: float, tag: str) -> None:
+            if age > older_than_s or writer_gone(tag):
+                self.area.remove_entry(folder, name)
+                removed.append(f"{folder}/{name}")
+
         for robot in self.area.list_dir(BAGS):
             if not ROBOT.fullmatch(robot):
                 continue
@@ -111,16 +124,20 @@ class BagStore:
                 ages = self.area.ages(folder)
                 for name, age in ages.items():
                     stem = name.removesuffix(".bag")
-                    orphan = name.endswith(".bag") and f"{stem}.json" not in ages
-                    if age > older_than_s and (name.startswith(".") or orphan):
-                        self.area.remove_entry(folder, name)
-                        removed.append(f"{folder}/{name}")
-        claims = self.area.ages(IDS)
-        for bag_id, age in claims.items():
-            if age > older_than_s and (bag_id.startswith(".") or self.get(bag_id) is None):
-                self.area.remove_entry(IDS, bag_id)
-                removed.append(f"{IDS}/{bag_id}")
+                    if name.startswith("."):
+                        sweep(folder, name, age, name)
+                    elif name.endswith(".bag") and f"{stem}.json" not in ages:
+                        sweep(folder, name, age, claims.get(stem, ""))
+        for bag_id, age in self.area.ages(IDS).items():
+            if bag_id.startswith(".") or self.get(bag_id) is None:
+                sweep(IDS, bag_id, age, claims.get(bag_id, ""))
         return removed
+
+    def _claim(self, bag_id: str) -> str:
+        try:
+            return self.area.read_bytes(f"{IDS}/{bag_id}").decode(errors="replace")
+        except FileNotFoundError:
+            return ""
 
     def get(self, bag_id: str) -> BagRecord | None:
         """The record of ``bag_id``, or None if the store has no such bag."""
@@ -129,7 +146,7 @@ class BagStore:
         try:
             if not self.area.exists(f"{IDS}/{bag_id}"):
                 return None
-            folder = self.area.read_bytes(f"{IDS}/{bag_id}").decode()
+            folder = self.area.read_bytes(f"{IDS}/{bag_id}").decode().split("\n", 1)[0]
             metadata = f"{BAGS}/{folder}/{bag_id}.json"
             if not self.area.exists(metadata):
                 return None  # claimed, not yet (or never, if its writer died) committed

@@ -15,6 +15,7 @@ from urllib.parse import urlparse
 
 from davinci.hadoop.errors import HdfsUnavailableError
 from davinci.store.names import validate_entry_name, validate_key
+from davinci.store.writer import writer_tag
 
 CHUNK = 4 << 20
 
@@ -64,7 +65,7 @@ class HdfsArea:
         target = self.path(key)
         folder, name = target.rsplit("/", 1)
         self._fs.create_directory(folder)
-        temporary = f"{folder}/.{name}.{uuid.uuid4().hex}.tmp"
+        temporary = f"{folder}/.{name}.{writer_tag()}.{uuid.uuid4().hex}.tmp"
         try:
             with self._fs.open_file(temporary, "wb") as out:
                 if isinstance(source, bytes):
@@ -88,7 +89,7 @@ class HdfsArea:
         target = self.path(key)
         folder, name = target.rsplit("/", 1)
         self._fs.create_directory(folder)
-        temporary = f"{folder}/.{name}.{uuid.uuid4().hex}.tmp"
+        temporary = f"{folder}/.{name}.{writer_tag()}.{uuid.uuid4().hex}.tmp"
         with self._fs.open_file(temporary, "wb") as out:
             out.write(data)
         try:

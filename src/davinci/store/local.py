@@ -10,6 +10,7 @@ from pathlib import Path
 from typing import BinaryIO
 
 from davinci.store.names import validate_entry_name, validate_key
+from davinci.store.writer import writer_tag
 
 
 class LocalArea:
@@ -24,7 +25,7 @@ class LocalArea:
     def write_atomic(self, key: str, source: Path | bytes) -> None:
         target = self._path(key)
         target.parent.mkdir(parents=True, exist_ok=True)
-        fd, temporary = tempfile.mkstemp(prefix=f".{target.name}.", dir=target.parent)
+        fd, temporary = _temporary_beside(target)
         try:
             with os.fdopen(fd, "wb") as out:
                 if isinstance(source, bytes):
@@ -43,7 +44,7 @@ class LocalArea:
         """Write ``data`` at ``key`` unless something is there already; False if it was."""
         target = self._path(key)
         target.parent.mkdir(parents=True, exist_ok=True)
-        fd, temporary = tempfile.mkstemp(prefix=f".{target.name}.", dir=target.parent)
+        fd, temporary = _temporary_beside(target)
         try:
             with os.fdopen(fd, "wb") as out:
                 out.write(data)
@@ -91,3 +92,8 @@ class LocalArea:
 
     def is_dir(self, key: str) -> bool:
         return self._path(key).is_dir()
+
+
+def _temporary_beside(target: Path) -> tuple[int, str]:
+    """A hidden temporary file in ``target``'s folder, named with its writer (for the sweep)."""
+    return tempfile.mkstemp(prefix=f".{target.name}.{writer_tag()}.", dir=target.parent)
