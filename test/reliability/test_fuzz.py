@@ -57,7 +57,7 @@ def test_fuzzing_every_endpoint_builds_included_gives_no_5xx(tmp_path, tokens, i
             "--phases",
             "examples,coverage,fuzzing",
             "--max-examples",
-            "100" if LONG else "12",
+            "400" if LONG else "12",
             "--seed",
             "1",
             "--workers",

@@ -49,12 +49,16 @@ def stop_group(child: subprocess.Popen) -> int:
         child.send_signal(signal.SIGINT)
         with contextlib.suppress(subprocess.TimeoutExpired):
             child.wait(timeout=GRACE_S)
+    for pid in group_members():  # e.g. the recorder of a wrapper that died: close its bag
+        with contextlib.suppress(ProcessLookupError):
+            os.kill(pid, signal.SIGINT)
     deadline = time.monotonic() + GRACE_S
-    while group_members() and time.monotonic() < deadline:  # a grandchild closing its bag
+    while group_members() and time.monotonic() < deadline:
         reap()
         time.sleep(POLL_S)
     for pid in group_members():
-        os.kill(pid, signal.SIGKILL)
+        with contextlib.suppress(ProcessLookupError):
+            os.kill(pid, signal.SIGKILL)
     reap()
     return child.wait()
 

@@ -130,6 +130,8 @@ class RobotCollector:
             rospy.logerr(
                 f"rosbag record for {self.robot} exited ({self.recorder.returncode}); restarting it"
             )
+            for bag in self.spool.recover_active():  # the bag it died with, as at start-up
+                rospy.logwarn(f"recovered {bag.name}, left open by the recorder that exited")
             self.recorder = self._start_recorder()
 
     def stop(self) -> None:

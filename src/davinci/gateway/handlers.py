@@ -32,6 +32,7 @@ from davinci.gateway.message_conversion import (
 from davinci.gateway.ros_bridge import RosTimeout, RosUnavailable, ServerRefused
 from davinci.gateway.tokens import READ, WRITE, Principal
 from davinci.gateway.uploads import InvalidBag, SpooledUpload, UploadTooLarge, commit_bag
+from davinci.hadoop.errors import HadoopError
 from davinci.names import validate_name
 from davinci.server.limits import LimitExceeded, check_build_request, check_region
 from davinci.store.bag_store import BagOfAnotherRobot
@@ -110,7 +111,8 @@ class ApiHandler(tornado.web.RequestHandler):
                 self.context.executor, lambda: function(*args, **kwargs)
             )
         except ServerRefused as error:
-            raise ApiError(404 if error.not_found else 400, str(error)) from None
+            status = 503 if error.unavailable else 404 if error.not_found else 400
+            raise ApiError(status, str(error)) from None
         except ConversionError as error:
             raise ApiError(400, str(error)) from None
         except RosTimeout as error:
@@ -119,7 +121,7 @@ class ApiHandler(tornado.web.RequestHandler):
             raise ApiError(503, str(error)) from None
         except LimitExceeded as error:
             raise ApiError(400, str(error)) from None
-        except OSError as error:  # the store's disk or HDFS
+        except (OSError, HadoopError) as error:  # the store's disk or HDFS
             raise ApiError(503, f"the store is unavailable: {error}") from None
 
     # ---- request parsing -----------------------------------------------------------------------

@@ -26,6 +26,7 @@ from davinci.msg import JobStatus
 SERVER_NAMESPACE = "/davinci"
 # The server's messages for requests naming something that does not exist (davinci.server.core).
 NOT_FOUND_MESSAGES = ("unknown job id", "no map named", "has no version", "unknown bag id")
+STORE_UNAVAILABLE = "the store is unavailable"  # davinci.server.core.STORE_UNAVAILABLE
 
 
 class RosUnavailable(RuntimeError):
@@ -42,6 +43,11 @@ class ServerRefused(ValueError):
     @property
     def not_found(self) -> bool:
         return any(phrase in str(self) for phrase in NOT_FOUND_MESSAGES)
+
+    @property
+    def unavailable(self) -> bool:
+        """The server could not reach its store: a 503, as the gateway's own store errors."""
+        return str(self).startswith(STORE_UNAVAILABLE)
 
 
 class LatchedTopic:

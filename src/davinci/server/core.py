@@ -7,17 +7,19 @@ these methods and convert their records to messages. Requests that cannot be ser
 
 from __future__ import annotations
 
+import contextlib
 import math
 import shutil
 import tempfile
 import threading
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from davinci.backends import Backend, get_backend
+from davinci.hadoop.errors import HadoopError
 from davinci.io import ScanStream, open_scan_stream
 from davinci.io.errors import DataError
 from davinci.io.stream import concatenate_streams
@@ -38,6 +40,18 @@ from davinci.slam.config import SlamConfig
 
 class RequestError(ValueError):
     """A request the server cannot serve; the message says why."""
+
+
+STORE_UNAVAILABLE = "the store is unavailable"
+"""How a RequestError caused by the store's outage begins (the gateway answers it with 503)."""
+
+
+@contextlib.contextmanager
+def store_errors() -> Iterator[None]:
+    try:
+        yield
+    except (OSError, HadoopError) as error:
+        raise RequestError(f"{STORE_UNAVAILABLE}: {error}") from None
 
 
 @dataclass
@@ -210,9 +224,10 @@ class DavinciServer:
         return self.maps.versions(map_name or None)
 
     def list_bags(self, robot: str = "", start: float = 0.0, end: float = 0.0) -> list:
-        if robot:
-            self._check_robot(robot)
-        return self.store.list(robot=robot or None, start=start or None, end=end or None)
+        with store_errors():
+            if robot:
+                self._check_robot(robot)
+            return self.store.list(robot=robot or None, start=start or None, end=end or None)
 
     # ---- periodic rebuilds -------------------------------------------------------------------
 
@@ -241,6 +256,10 @@ class DavinciServer:
     # ---- the job itself ----------------------------------------------------------------------
 
     def _select_bags(self, request: dict[str, Any]) -> list:
+        with store_errors():  # a store that does not answer must not look like "no bags"
+            return self._find_bags(request)
+
+    def _find_bags(self, request: dict[str, Any]) -> list:
         if request["bag_ids"]:
             records = []
             for bag_id in request["bag_ids"]:
@@ -309,7 +328,11 @@ class DavinciServer:
 
     def _check_robot(self, robot: str) -> None:
         self._check_name("robot", robot)
-        if robot not in self.config.robots and not self.store.list(robot=robot):
+        if robot in self.config.robots:
+            return
+        with store_errors():
+            known = bool(self.store.list(robot=robot))
+        if not known:
             raise RequestError(
                 f"unknown robot {robot!r} (robots: {', '.join(self.config.robots) or 'none'})"
             )

@@ -138,11 +138,19 @@ class HdfsArea:
                 out.write(chunk)
 
     def exists(self, key: str) -> bool:
-        return self._fs.exists(self.path(key))
+        return self._exists(self.path(key))
+
+    def _exists(self, path: str) -> bool:
+        """pydoop's exists() is False for a NameNode that does not answer too: a missing path is
+        told from an outage (HdfsUnavailableError), which must not look like an empty store."""
+        if self._fs.exists(path):
+            return True
+        self.check_available()
+        return False
 
     def list_dir(self, key: str) -> list[str]:
         path = self.path(key)
-        if not self._fs.exists(path):
+        if not self._exists(path):
             return []
         names = (
             entry["name"].rstrip("/").rsplit("/", 1)[-1] for entry in self._fs.list_directory(path)
