@@ -138,10 +138,14 @@ def reader(running: Launched, outcome: Outcome, stop: threading.Event) -> None:
 
 
 def builder(running: Launched, outcome: Outcome, stop: threading.Event, period_s: float) -> None:
-    while not stop.wait(period_s):
+    """A build every ``period_s``, each sent again (every 2 s) until it is queued."""
+    wait = period_s
+    while not stop.wait(wait):
         answer = call(running, "POST", "/maps/building/build", json_body={"robots": ["robot1"]})
+        wait = 2.0
         if answer is not None and answer.status == 202:
             outcome.jobs.append(answer.json()["job_id"])
+            wait = period_s
         elif answer is not None and answer.status not in RETRY_STATUSES:
             outcome.unexpected.append(f"build: {answer.status} {answer.body[:200]!r}")
 

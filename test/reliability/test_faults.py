@@ -145,6 +145,7 @@ def test_every_acknowledged_upload_survives_random_kills(tmp_path, tokens, clust
         assert by_sha.get(sha) == 1, f"acknowledged bag {bag_id} stored {by_sha.get(sha, 0)} times"
         assert store.get(bag_id) is not None
     assert not outcome.abandoned & set(by_sha), "a half-sent upload became visible"
+    assert jobs, "no build was queued during the run"
     for job in jobs.values():
         assert job["state_name"] == "succeeded" or job["message"], job
     assert debris(running.state_dir, store) == []

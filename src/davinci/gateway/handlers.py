@@ -57,6 +57,13 @@ class ApiError(tornado.web.HTTPError):
         self.headers = headers or {}
 
 
+def refusal(error: ServerRefused) -> ApiError:
+    """The answer to the server's ``success: false``: 503 when its store is down, 404 when the
+    request names something that does not exist, else 400."""
+    status = 503 if error.unavailable else 404 if error.not_found else 400
+    return ApiError(status, str(error))
+
+
 class ApiHandler(tornado.web.RequestHandler):
     """Base of every authenticated handler."""
 
@@ -111,8 +118,7 @@ class ApiHandler(tornado.web.RequestHandler):
                 self.context.executor, lambda: function(*args, **kwargs)
             )
         except ServerRefused as error:
-            status = 503 if error.unavailable else 404 if error.not_found else 400
-            raise ApiError(status, str(error)) from None
+            raise refusal(error) from None
         except ConversionError as error:
             raise ApiError(400, str(error)) from None
         except RosTimeout as error:
@@ -535,7 +541,7 @@ class MapBuildHandler(MessageBodyHandler):
         await self.check_map_write(name)
         response = await self.blocking(bridge.call, service, request)
         if not response.success:
-            raise ApiError(400, response.message)
+            raise refusal(ServerRefused(response.message))
         self.write_json(
             {"job_id": response.job_id, "status": f"/api/v1/jobs/{response.job_id}"}, 202
         )
