@@ -15,6 +15,7 @@ BENCHMARKS = [
     "davinci.bench.slam",
     "davinci.bench.http",
     "davinci.bench.hadoop",
+    "davinci.bench.reliability",
 ]
 """Modules with ``run() -> str`` (a markdown section starting ``## Title``); other areas add theirs
 here."""
