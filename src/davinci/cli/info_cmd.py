@@ -7,6 +7,7 @@ import argparse
 import numpy as np
 
 from davinci.io import ScanStream, open_scan_stream
+from davinci.slam.raycast import beam_returns
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -23,7 +24,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 def summarise(stream: ScanStream) -> dict[str, object]:
     """The figures `davinci info` prints, as a dictionary."""
     ranges = np.concatenate([scan.ranges for scan in stream])
-    returns = ranges[ranges < stream.max_range]
+    returns = ranges[beam_returns(ranges, stream.max_range)]
     beams = sorted({len(scan.ranges) for scan in stream})
     first = stream[0]
     return {

@@ -15,6 +15,8 @@ DEFAULT_SERVICES: dict[str, str] = {
     "/davinci/get_map_section": READ,
     "/davinci/list_maps": READ,
     "/davinci/list_bags": READ,
+    "/davinci/list_jobs": READ,
+    "/davinci/get_map_trajectory": READ,
     "/davinci/static_map": READ,
 }
 # Latched topics readable through GET /api/v1/topics/{topic}.
@@ -24,7 +26,7 @@ DEFAULT_TOPICS: tuple[str, ...] = ("/davinci/map", "/davinci/map_metadata", "/da
 @dataclass
 class GatewayConfig:
     state_dir: Path
-    """The server's state directory: uploads are spooled below it, map versions read from it."""
+    """The server's state directory: uploads are spooled below it (``gateway-uploads/``)."""
     port: int = 8080
     bind: str = "127.0.0.1"
     tokens_file: Path | None = None
@@ -45,6 +47,8 @@ class GatewayConfig:
     default_map: str = "building"
     """The server's default map: the one a build without a map name writes (for its scope)."""
     limits: Limits = field(default_factory=Limits)
+    lossless_floats: bool = False
+    """Write non-finite floats as "NaN"/"Infinity"/"-Infinity", not rosbridge's null."""
 
     @property
     def tls(self) -> bool:

@@ -38,6 +38,7 @@ def config_from_params() -> GatewayConfig:
         upload_idle_timeout_s=float(rospy.get_param("~upload_idle_timeout_s", 30.0)),
         default_map=rospy.get_param("~default_map", "building"),
         limits=Limits.from_params(rospy.get_param),
+        lossless_floats=bool(rospy.get_param("~lossless_floats", False)),
     )
     services = rospy.get_param("~services", None)
     if services is not None:

@@ -22,7 +22,7 @@ from davinci.slam.grid import TILE, GridGeometry, to_fixed_log_odds
 from davinci.slam.likelihood_field import usable_beams
 from davinci.slam.motion import sample_motion_model_odometry, wrap_angle
 from davinci.slam.occupancy import integrate_scans
-from davinci.slam.raycast import beam_endpoints, laser_poses_of, ray_buffer
+from davinci.slam.raycast import beam_endpoints, beam_returns, laser_poses_of, ray_buffer
 from davinci.slam.resampling import (
     copy_plan,
     effective_sample_size,
@@ -124,7 +124,7 @@ class IslandFilter:
         """One FastSLAM step with ``scan``; its poses go to ``trajectories[:, trajectory_slot]``."""
         island = self.island
         if island.geometry is None:
-            self._start_maps(scan)
+            self.start_maps(scan)
         else:
             island.poses = sample_motion_model_odometry(
                 island.last_odom, scan.odom_pose, island.poses, self.config.alphas, self.rng
@@ -133,12 +133,13 @@ class IslandFilter:
             island.log_weights += log_likelihoods
             island.accumulated += log_likelihoods
         island.last_odom = np.asarray(scan.odom_pose, dtype=np.float64)
-        self._update_maps(scan)
+        self.update_maps(scan)
         island.trajectories[:, trajectory_slot] = island.poses
         if self.config.mode == "rbpf":
             self._resample_if_degenerate()
 
-    def _start_maps(self, scan: Scan) -> None:
+    def start_maps(self, scan: Scan) -> None:
+        """Lay the island's grid round its first scan (or ``config.size`` round its first pose)."""
         island, config = self.island, self.config
         if config.size is not None:
             width, height = config.size
@@ -236,7 +237,7 @@ class IslandFilter:
         (K, n, 2), which beams end in a hit (n,)): a return within the cap is traced to it, any
         other beam to the cap."""
         laser_poses = laser_poses_of(self.island.poses, self.laser_offset)
-        returns = (scan.ranges < self.max_range) & (scan.ranges <= self.config.range_cap)
+        returns = beam_returns(scan.ranges, self.max_range, self.config.range_cap)
         lengths = np.where(returns, scan.ranges, self.config.range_cap)
         ends = beam_endpoints(laser_poses, lengths, scan.angles).reshape(len(laser_poses), -1, 2)
         return laser_poses, ends, returns
@@ -246,7 +247,9 @@ class IslandFilter:
         """The laser positions and hits the grid must cover (clearing beyond it is clipped)."""
         return np.concatenate([ends[:, returns].reshape(-1, 2), laser_poses[:, :2]])
 
-    def _update_maps(self, scan: Scan) -> None:
+    def update_maps(self, scan: Scan) -> None:
+        """Integrate ``scan`` into every particle's map at its current pose (Table 9.1), growing
+        the grid first if the scan reaches beyond it."""
         island, config = self.island, self.config
         laser_poses, ends, returns = self._traced_beams(scan)
         if config.size is None:
