@@ -7,6 +7,7 @@ import time
 
 import numpy as np
 import pytest
+from test_core import finish
 from testpaths import INTEL_LOG
 
 from davinci.io import open_scan_stream
@@ -27,14 +28,6 @@ def make_server(tmp_path, store, limits: Limits | None = None) -> DavinciServer:
         limits=limits or Limits(),
     )
     return DavinciServer(config, store, build_map_files)
-
-
-def finished(job, timeout: float = 300):
-    deadline = time.monotonic() + timeout
-    while not job.finished:
-        assert time.monotonic() < deadline, f"job still {job.state}: {job.message}"
-        time.sleep(0.1)
-    return job
 
 
 @pytest.mark.parametrize(
@@ -97,7 +90,8 @@ def jumping(intel: ScanStream, metres: float) -> list:
 )
 def test_a_job_on_unusable_data_fails_with_the_reason(tmp_path, store, intel, make_scans, message):
     store.put("robot1", bag_of(tmp_path, "bad", make_scans(intel), intel))
-    job = finished(make_server(tmp_path, store).build_map(robots=["robot1"]))
+    server = make_server(tmp_path, store)
+    job = finish(server, server.build_map(robots=["robot1"]))
     assert job.state == "failed"
     assert message in job.message
 
@@ -105,7 +99,8 @@ def test_a_job_on_unusable_data_fails_with_the_reason(tmp_path, store, intel, ma
 def test_a_map_beyond_max_map_cells_fails_before_allocating(tmp_path, store, intel):
     # 3 m per scan stays under the jump limit but spans ~90 m: over 1 M cells at 0.1 m.
     store.put("robot1", bag_of(tmp_path, "long", jumping(intel, 3.0), intel))
-    job = finished(make_server(tmp_path, store, Limits(max_map_cells=1_000_000)).build_map())
+    server = make_server(tmp_path, store, Limits(max_map_cells=1_000_000))
+    job = finish(server, server.build_map())
     assert job.state == "failed"
     assert "exceeds the limit of 1000000 cells (max_map_cells)" in job.message
 

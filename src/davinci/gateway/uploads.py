@@ -8,7 +8,6 @@ map jobs apply too), else the upload is refused with the reason and the spooled 
 from __future__ import annotations
 
 import hashlib
-import os
 import shutil
 import uuid
 from pathlib import Path
@@ -18,6 +17,7 @@ from davinci.io.errors import DataError
 from davinci.io.validity import check_usable
 from davinci.store import BagRecord, BagStore
 from davinci.store.bag_store import BagOfAnotherRobot
+from davinci.store.writer import process_running
 
 
 class UploadTooLarge(ValueError):
@@ -65,7 +65,7 @@ def sweep_spool(spool_root: Path) -> list[str]:
     loose files of older gateways; returns what was deleted."""
     removed = []
     for entry in sorted(spool_root.glob("*")) if spool_root.is_dir() else []:
-        if entry.is_dir() and entry.name.isdigit() and _process_alive(int(entry.name)):
+        if entry.is_dir() and entry.name.isdigit() and process_running(int(entry.name)):
             continue
         if entry.is_dir():
             shutil.rmtree(entry)
@@ -73,16 +73,6 @@ def sweep_spool(spool_root: Path) -> list[str]:
             entry.unlink()
         removed.append(str(entry))
     return removed
-
-
-def _process_alive(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
-    return True
 
 
 def commit_bag(

@@ -25,11 +25,12 @@ def writer_gone(text: str) -> bool:
     host that no longer runs?"""
     for host, pid in TAG.findall(text):
         if host == HOST:
-            return not _running(int(pid))
+            return not process_running(int(pid))
     return False
 
 
-def _running(pid: int) -> bool:
+def process_running(pid: int) -> bool:
+    """Is ``pid`` a process of this host that has not finished (a zombie has)?"""
     try:
         os.kill(pid, 0)
     except ProcessLookupError:
