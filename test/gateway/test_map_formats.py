@@ -87,3 +87,16 @@ def test_cache_drops_least_recently_used_beyond_its_size():
     cache.get_or_make("c", lambda: b"cccc")  # 12 bytes: b goes
     assert cache.get_or_make("a", lambda: b"miss") == b"aaaa"
     assert cache.get_or_make("b", lambda: b"made") == b"made"
+
+
+def test_cache_keeps_nothing_for_a_key_whose_making_failed():
+    cache = BodyCache(max_bytes=100)
+
+    def failing() -> bytes:
+        raise OSError("the server went away")
+
+    for _ in range(3):
+        with pytest.raises(OSError):
+            cache.get_or_make(("map", 1, "png"), failing)
+    assert cache._making == {} and len(cache._bodies) == 0  # no per-key lock left behind
+    assert cache.get_or_make(("map", 1, "png"), lambda: b"made") == b"made"
