@@ -21,6 +21,7 @@ from testpaths import INTEL_LOG
 
 from davinci.hadoop.cluster import ClusterConfig, free_loopback_ports
 from davinci.hadoop.daemons import DAEMONS, running_pid, start_daemon
+from davinci.hadoop.errors import HadoopError
 from davinci.hadoop.lifecycle import format_cluster, start_cluster, stop_cluster, wait_until_ready
 from davinci.io import open_scan_stream
 from davinci.io.bag import write_bag
@@ -34,9 +35,19 @@ CLIENTS, DURATION_S, BAGS = (8, 300.0, 120) if LONG else (3, 60.0, 18)
 
 @pytest.fixture(scope="module")
 def cluster(tmp_path_factory):
-    config = ClusterConfig(tmp_path_factory.mktemp("faults-hadoop"), ports=free_loopback_ports())
-    format_cluster(config)
-    start_cluster(config)
+    """A cluster of its own. Free ports are picked before the daemons bind them, and other runs
+    on this machine may take one meanwhile: then it starts again on fresh ports."""
+    for attempt in range(3):
+        config = ClusterConfig(
+            tmp_path_factory.mktemp("faults-hadoop"), ports=free_loopback_ports()
+        )
+        format_cluster(config)
+        try:
+            start_cluster(config)
+            break
+        except HadoopError as error:
+            if "Address already in use" not in str(error) or attempt == 2:
+                raise
     yield config
     stop_cluster(config)
 
