@@ -53,13 +53,14 @@ def cluster(tmp_path_factory):
 
 
 def unique_bags(folder: Path, count: int) -> list[tuple[str, bytes, str]]:
-    """``count`` bags of distinct content (15-scan slices of Intel), robot1's and robot2's."""
+    """``count`` bags of distinct content (slices of Intel), robot1's and robot2's."""
     stream = open_scan_stream(INTEL_LOG)
+    size = min(15, len(stream) // count)  # Intel's 910 scans: 120 bags of 7
     bags = []
     for k in range(count):
         robot = ("robot1", "robot2")[k % 2]
         path = folder / f"bag-{k}.bag"
-        write_bag(path, stream[15 * k : 15 * k + 15], robot=robot)
+        write_bag(path, stream[size * k : size * (k + 1)], robot=robot)
         body = path.read_bytes()
         bags.append((robot, body, hashlib.sha256(body).hexdigest()))
     return bags

@@ -17,13 +17,13 @@ DOC = ROOT / "docs" / "reliability.md"
 TESTS = ["test/reliability/test_fuzz.py", "test/reliability/test_faults.py"]
 
 
-def measure() -> tuple[dict, int]:
-    """The figures of one long run, and pytest's exit status."""
+def measure(tests: list[str] = TESTS) -> tuple[dict, int]:
+    """The figures of one long run of ``tests``, and pytest's exit status."""
     with tempfile.TemporaryDirectory(prefix="davinci-reliability-") as tmp:
         figures_file = Path(tmp) / "figures.jsonl"
         env = dict(os.environ, DAVINCI_LONG="1", DAVINCI_FIGURES=str(figures_file))
         status = subprocess.run(
-            [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", *TESTS],
+            [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", *tests],
             cwd=ROOT,
             env=env,
         ).returncode
