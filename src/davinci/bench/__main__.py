@@ -15,6 +15,9 @@ BENCHMARKS = [
     "davinci.bench.slam",
     "davinci.bench.http",
     "davinci.bench.hadoop",
+    "davinci.bench.localization",
+    "davinci.bench.planning",
+    "davinci.bench.team",
     "davinci.bench.reliability",
 ]
 """Modules with ``run() -> str`` (a markdown section starting ``## Title``); other areas add theirs

@@ -18,6 +18,7 @@ import tornado.web
 from nav_msgs.msg import OccupancyGrid
 from tornado.ioloop import IOLoop
 
+from davinci.gateway import plan_requests
 from davinci.gateway.auth import Unauthenticated, authenticate, redact
 from davinci.gateway.context import GatewayContext
 from davinci.gateway.json_body import parse_json
@@ -29,7 +30,12 @@ from davinci.gateway.message_conversion import (
     message_to_binary,
     message_to_json,
 )
-from davinci.gateway.ros_bridge import RosTimeout, RosUnavailable, ServerRefused
+from davinci.gateway.ros_bridge import (
+    NOT_LOCALIZED_MESSAGE,
+    RosTimeout,
+    RosUnavailable,
+    ServerRefused,
+)
 from davinci.gateway.tokens import READ, WRITE, Principal
 from davinci.gateway.uploads import InvalidBag, SpooledUpload, UploadTooLarge, commit_bag
 from davinci.hadoop.errors import HadoopError
@@ -567,6 +573,69 @@ class MapBuildHandler(MessageBodyHandler):
             record = await self.blocking(self.context.store.get, bag_id)
             if record is None or not self.principal.may_act_for(record.robot):
                 raise ApiError(404, f"no bag with id {bag_id!r}")
+
+
+class MapLocalizeHandler(MessageBodyHandler):
+    """``POST /api/v1/maps/{name}/localize[?version=N]`` with a davinci/Localize request (JSON or
+    ROS binary; the map comes from the path): the robot's pose on the map. Read scope: it changes
+    nothing. 422 when the scan does not say where the robot is."""
+
+    def required_scope(self) -> str:
+        return READ
+
+    async def post(self, name: str) -> None:
+        self.complete_body()
+        name = self.name_argument("map", name)
+        version = self.number_argument("version", 0, integer=True, bounds=UINT32_RANGE)
+        bridge = self.context.bridge
+        service = "/davinci/localize"
+        service_class = await self.blocking(bridge.service_class, service)
+        request = self.request_message(service_class._request_class)
+        if request.map:
+            raise ApiError(400, "the map name is in the path; leave map out of the body")
+        request.map = f"{name}@{version}" if version else name
+        response = await self.blocking(bridge.call, service, request)
+        if not response.success:
+            refused = ServerRefused(response.message)
+            if response.message.startswith(NOT_LOCALIZED_MESSAGE):
+                raise ApiError(422, response.message)
+            raise ApiError(404 if refused.not_found else 400, response.message)
+        self.write_message(response)
+
+
+class MapPlanHandler(MessageBodyHandler):
+    """``POST /api/v1/maps/{name}/plan``: one global plan, or a batch for a team (JSON, see
+    davinci.gateway.plan_requests). Planning changes nothing: the read scope suffices, and a
+    token restricted to some robots may plan only for them."""
+
+    def required_scope(self) -> str:
+        return READ
+
+    async def post(self, name: str) -> None:
+        self.complete_body()
+        name = self.name_argument("map", name)
+        body = self.json_body()
+        batch = plan_requests.is_batch(body)
+        try:
+            fields = (plan_requests.batch_request if batch else plan_requests.single_request)(
+                body, name
+            )
+        except plan_requests.PlanRequestError as error:
+            raise ApiError(400, str(error)) from None
+        for robot in fields.get("robots", [fields.get("robot", "")]):
+            if robot:
+                self.check_robot(robot)
+        service = "/davinci/make_plans" if batch else "/davinci/make_plan"
+        bridge = self.context.bridge
+        service_class = await self.blocking(bridge.service_class, service)
+        response = await self.blocking(bridge.call, service, service_class._request_class(**fields))
+        if not response.success:
+            reason = getattr(response, "reason", "bad_request")
+            status = plan_requests.STATUS_OF_REASON.get(reason, 422)
+            self.write_json({"error": response.message, "status": status, "reason": reason}, status)
+            return
+        answer = plan_requests.batch_answer if batch else plan_requests.single_answer
+        self.write_json(answer(response, name))
 
 
 class JobsHandler(ApiHandler):

@@ -29,6 +29,7 @@ from davinci.io.trajectory import read_trajectory
 from davinci.io.validity import check_usable
 from davinci.maps import OccupancyMap
 from davinci.names import validate_name
+from davinci.registration import Match
 from davinci.server.jobs import Job, JobQueue
 from davinci.server.limits import (
     LimitExceeded,
@@ -37,7 +38,8 @@ from davinci.server.limits import (
     check_map_extent,
     check_selected_bags,
 )
-from davinci.server.maps import MapRegistry, MapVersion
+from davinci.server.localization import Hint, LocalizationError, Localizer
+from davinci.server.maps import MapRegistry, MapVersion, parse_map_ref
 from davinci.slam.config import SlamConfig
 
 
@@ -122,6 +124,7 @@ class DavinciServer:
         shutil.rmtree(self.work_dir, ignore_errors=True)
         self.work_dir.mkdir()
         self.maps = MapRegistry(state_dir / "maps", mirror=store)
+        self.localizer = Localizer(self.maps)
         self.jobs = JobQueue(
             self._run_job,
             state_dir / "jobs.json",
@@ -244,6 +247,28 @@ class DavinciServer:
             return self.maps.get(map_name, version)
         except KeyError as error:
             raise RequestError(error.args[0]) from None
+
+    def localize(
+        self,
+        map_ref: str,
+        ranges: Sequence[float],
+        angles: Sequence[float],
+        max_range: float,
+        laser_offset: tuple[float, float, float] = (0.0, 0.0, 0.0),
+        hint: Hint | None = None,
+    ) -> tuple[MapVersion, Match | None]:
+        """Where a scan fits map ``map_ref`` (NAME or NAME@VERSION; empty: the default map):
+        the version matched and the match, None when the scan does not say where it is."""
+        try:
+            name, number = parse_map_ref(map_ref)
+        except ValueError as error:
+            raise RequestError(str(error)) from None
+        version = self.map_version(name, number)
+        try:
+            match = self.localizer.localize(version, ranges, angles, max_range, laser_offset, hint)
+        except LocalizationError as error:
+            raise RequestError(str(error)) from None
+        return version, match
 
     def list_maps(self, map_name: str = "") -> list[MapVersion]:
         if map_name:
