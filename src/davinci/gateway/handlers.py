@@ -555,8 +555,9 @@ class MapBuildHandler(MessageBodyHandler):
         await self.check_build_scope(request)
         await self.check_map_write(name)
         response = await self.blocking(bridge.call, service, request)
-        if not response.success:
-            raise refusal(ServerRefused(response.message))
+        if not response.success:  # a build naming what is missing is a bad request: 400
+            unavailable = ServerRefused(response.message).unavailable
+            raise ApiError(503 if unavailable else 400, response.message)
         self.write_json(
             {"job_id": response.job_id, "status": f"/api/v1/jobs/{response.job_id}"}, 202
         )
