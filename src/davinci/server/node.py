@@ -19,7 +19,6 @@ A bad request gets ``success: false`` and a message saying why; the node never d
 from __future__ import annotations
 
 import functools
-import traceback
 from collections.abc import Callable
 from pathlib import Path
 
@@ -39,6 +38,7 @@ from davinci.ros.convert import (
     trajectory_path,
 )
 from davinci.ros.params import float_list, open_store_from_params, robot_list
+from davinci.server.answers import answers_errors
 from davinci.server.building import build_map_files
 from davinci.server.core import DavinciServer, MapDefaults, RequestError, ServerConfig
 from davinci.server.jobs import Job
@@ -66,25 +66,6 @@ from davinci.srv import (
 
 NOT_LOCALIZED = "not localized"
 """How a /davinci/localize answer without a pose begins (the gateway tells it from bad requests)."""
-
-
-def answers_errors(response_type: type) -> Callable:
-    """Turn RequestError (and any other failure) into ``success: false`` with the reason."""
-
-    def wrap(handler: Callable) -> Callable:
-        @functools.wraps(handler)
-        def serve(self, request):
-            try:
-                return handler(self, request)
-            except RequestError as error:
-                return response_type(success=False, message=str(error))
-            except Exception as error:  # report, log, keep serving
-                rospy.logerr(f"{handler.__name__} failed: {traceback.format_exc()}")
-                return response_type(success=False, message=f"internal error: {error}")
-
-        return serve
-
-    return wrap
 
 
 class ServerNode:
@@ -119,7 +100,7 @@ class ServerNode:
             f"{len(self.server.maps.versions())} map version(s) loaded"
         )
 
-    @answers_errors(BuildMapResponse)
+    @answers_errors(BuildMapResponse, RequestError)
     def build_map(self, request) -> BuildMapResponse:
         job = self.server.build_map(
             robots=request.robots,
@@ -137,14 +118,14 @@ class ServerNode:
         rospy.loginfo(f"job {job.job_id}: build map {job.map_name} from {job.request['bag_ids']}")
         return BuildMapResponse(success=True, message=f"queued job {job.job_id}", job_id=job.job_id)
 
-    @answers_errors(GetJobStatusResponse)
+    @answers_errors(GetJobStatusResponse, RequestError)
     def job_status(self, request) -> GetJobStatusResponse:
         job = self.server.job_status(request.job_id)
         return GetJobStatusResponse(
             success=True, message=job.message, status=job_status_message(job)
         )
 
-    @answers_errors(GetMapSectionResponse)
+    @answers_errors(GetMapSectionResponse, RequestError)
     def get_map_section(self, request) -> GetMapSectionResponse:
         version, section = self.server.map_section(
             request.map_name, request.version, request.x, request.y, request.width, request.height
@@ -156,7 +137,7 @@ class ServerNode:
             map=occupancy_grid(section, version.created),
         )
 
-    @answers_errors(ListMapsResponse)
+    @answers_errors(ListMapsResponse, RequestError)
     def list_maps(self, request) -> ListMapsResponse:
         versions = self.server.list_maps(request.map_name)
         return ListMapsResponse(
@@ -165,7 +146,7 @@ class ServerNode:
             maps=[map_info_message(version) for version in versions],
         )
 
-    @answers_errors(ListBagsResponse)
+    @answers_errors(ListBagsResponse, RequestError)
     def list_bags(self, request) -> ListBagsResponse:
         records = self.server.list_bags(request.robot, request.start.to_sec(), request.end.to_sec())
         return ListBagsResponse(
@@ -174,7 +155,7 @@ class ServerNode:
             bags=[bag_info_message(record) for record in records],
         )
 
-    @answers_errors(ListJobsResponse)
+    @answers_errors(ListJobsResponse, RequestError)
     def list_jobs(self, request) -> ListJobsResponse:
         jobs = self.server.list_jobs()
         return ListJobsResponse(
@@ -183,7 +164,7 @@ class ServerNode:
             jobs=[job_status_message(job) for job in jobs],
         )
 
-    @answers_errors(GetMapTrajectoryResponse)
+    @answers_errors(GetMapTrajectoryResponse, RequestError)
     def get_map_trajectory(self, request) -> GetMapTrajectoryResponse:
         version, poses = self.server.map_trajectory(request.map_name, request.version)
         return GetMapTrajectoryResponse(
@@ -193,7 +174,7 @@ class ServerNode:
             path=trajectory_path(poses),
         )
 
-    @answers_errors(LocalizeResponse)
+    @answers_errors(LocalizeResponse, RequestError)
     def localize(self, request) -> LocalizeResponse:
         scan, offset = request.scan, request.laser_offset
         ranges, angles = laser_scan_arrays(scan)

@@ -8,9 +8,7 @@ many (robot, start, goal) triples on one map version at once. Footprints: ``~rob
 
 from __future__ import annotations
 
-import functools
 import time
-import traceback
 from collections.abc import Callable
 
 import rospy
@@ -19,6 +17,7 @@ from davinci.planning import Plan, PlanningError
 from davinci.planning.planner import BAD_REQUEST
 from davinci.ros.convert import path_message, yaw_of
 from davinci.ros.params import named_floats
+from davinci.server.answers import answers_errors
 from davinci.server.core import DavinciServer
 from davinci.server.planning import PlanningConfig, PlanningService, PlanRequest
 from davinci.srv import MakePlan, MakePlanResponse, MakePlans, MakePlansResponse
@@ -47,23 +46,9 @@ def _path(plan: Plan, goal) -> object:
 
 
 def refusals_answered(response_type: type) -> Callable:
-    """Turn PlanningError into ``success: false`` with its message and reason (and any other
-    failure into an internal error, logged): the node never dies of a request."""
-
-    def wrap(handler: Callable) -> Callable:
-        @functools.wraps(handler)
-        def serve(self, request):
-            try:
-                return handler(self, request)
-            except PlanningError as error:
-                return response_type(success=False, message=str(error), reason=error.reason)
-            except Exception as error:  # report, log, keep serving
-                rospy.logerr(f"{handler.__name__} failed: {traceback.format_exc()}")
-                return response_type(success=False, message=f"internal error: {error}")
-
-        return serve
-
-    return wrap
+    """A planning handler's refusals (PlanningError) answered as ``success: false`` with the
+    message and the reason."""
+    return answers_errors(response_type, PlanningError, lambda error: {"reason": error.reason})
 
 
 class PlanningServices:
