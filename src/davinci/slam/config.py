@@ -8,6 +8,15 @@ from typing import Any
 MODES = ("rbpf", "faithful")
 
 
+def config_from_dict(cls: type, values: dict[str, Any], what: str) -> Any:
+    """A frozen config dataclass from its ``to_dict()`` (as a task record carries it, JSON lists
+    for its tuples); ValueError naming any key it does not know."""
+    unknown = set(values) - {f.name for f in fields(cls)}
+    if unknown:
+        raise ValueError(f"unknown {what} config keys: {sorted(unknown)}")
+    return cls(**{k: tuple(v) if isinstance(v, list) else v for k, v in values.items()})
+
+
 @dataclass(frozen=True)
 class SlamConfig:
     """Parameters of a run; the defaults are GMapping's ROS defaults translated to our models.
@@ -109,15 +118,7 @@ class SlamConfig:
 
     @classmethod
     def from_dict(cls, values: dict[str, Any]) -> SlamConfig:
-        known = {f.name for f in fields(cls)}
-        unknown = set(values) - known
-        if unknown:
-            raise ValueError(f"unknown SLAM config keys: {sorted(unknown)}")
-        clean = dict(values)
-        for key in ("size", "alphas"):
-            if clean.get(key) is not None:
-                clean[key] = tuple(clean[key])
-        return cls(**clean)
+        return config_from_dict(cls, values, "SLAM")
 
     def with_changes(self, **changes: Any) -> SlamConfig:
         return replace(self, **changes)

@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, fields
+from dataclasses import asdict, dataclass
 from typing import Any
+
+from davinci.slam.config import config_from_dict
 
 
 @dataclass(frozen=True)
@@ -67,9 +69,4 @@ class TeamConfig:
 
     @classmethod
     def from_dict(cls, values: dict[str, Any]) -> TeamConfig:
-        known = {f.name for f in fields(cls)}
-        unknown = set(values) - known
-        if unknown:
-            raise ValueError(f"unknown team config keys: {sorted(unknown)}")
-        clean = {k: tuple(v) if isinstance(v, list) else v for k, v in values.items()}
-        return cls(**clean)
+        return config_from_dict(cls, values, "team")
