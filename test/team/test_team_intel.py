@@ -58,8 +58,8 @@ def test_three_robots_make_one_map_as_good_as_one_robot(intel_trio_map: TeamResu
         f"  of them across robots: {cross.count}, {cross.trans_mean:.4f} m, "
         f"{cross.rot_mean_deg:.3f} deg"
     )
-    # Measured 0.040 m / 0.59 deg (20 relations): the alignment is the weakest link, within
-    # half again of the single-robot target (docs/collective.md).
+    # Measured 0.034 m / 0.64 deg (20 relations): the alignment is the weakest link, within a
+    # fifth of the single-robot target in rotation (docs/collective.md).
     assert cross.count >= 5
     assert (
         cross.trans_mean <= 1.5 * TRANSLATION_TARGET and cross.rot_mean_deg <= 1.2 * ROTATION_TARGET
