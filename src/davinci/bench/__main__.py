@@ -15,9 +15,14 @@ BENCHMARKS = [
     "davinci.bench.slam",
     "davinci.bench.http",
     "davinci.bench.hadoop",
+    "davinci.bench.localization",
     "davinci.bench.planning",
     "davinci.bench.team",
+<<<<<<< HEAD
     "davinci.bench.large_log",
+=======
+    "davinci.bench.reliability",
+>>>>>>> main
 ]
 """Modules with ``run() -> str`` (a markdown section starting ``## Title``); other areas add theirs
 here."""

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 import math
+import time
 from collections.abc import Callable, Collection
 from dataclasses import asdict
 from typing import Any, TypeVar
@@ -18,8 +19,9 @@ from nav_msgs.msg import OccupancyGrid
 from tornado.ioloop import IOLoop
 
 from davinci.gateway import plan_requests
-from davinci.gateway.auth import Unauthenticated, authenticate
+from davinci.gateway.auth import Unauthenticated, authenticate, redact
 from davinci.gateway.context import GatewayContext
+from davinci.gateway.json_body import parse_json
 from davinci.gateway.map_formats import CONTENT_TYPES, encode_map
 from davinci.gateway.message_conversion import (
     ConversionError,
@@ -28,16 +30,28 @@ from davinci.gateway.message_conversion import (
     message_to_binary,
     message_to_json,
 )
-from davinci.gateway.ros_bridge import RosUnavailable, ServerRefused
+from davinci.gateway.ros_bridge import (
+    NOT_LOCALIZED_MESSAGE,
+    RosTimeout,
+    RosUnavailable,
+    ServerRefused,
+)
 from davinci.gateway.tokens import READ, WRITE, Principal
 from davinci.gateway.uploads import InvalidBag, SpooledUpload, UploadTooLarge, commit_bag
+from davinci.hadoop.errors import HadoopError
 from davinci.names import validate_name
 from davinci.ros.convert import path_trajectory
+from davinci.server.limits import LimitExceeded, check_build_request, check_region
+from davinci.store.bag_store import BagOfAnotherRobot
 
 ROS_BINARY = "application/x-ros-binary"
 UINT32_RANGE = (0, 2**32 - 1)
 ROS_TIME_RANGE = (0.0, float(2**32 - 1))
 """Seconds a ROS time can hold (uint32 secs): the range of bag and job stamps."""
+REGION_BOUNDS = (-1e6, 1e6)
+"""Metres a region's corner and size may reach (1000 km: beyond any building)."""
+CELL_INSET = 1e-6
+"""Fraction of a cell a snapped region is shrunk by when the server is asked for it."""
 Result = TypeVar("Result")
 
 
@@ -48,6 +62,13 @@ class ApiError(tornado.web.HTTPError):
         super().__init__(status, log_message=message.replace("%", "%%"))
         self.message = message
         self.headers = headers or {}
+
+
+def refusal(error: ServerRefused) -> ApiError:
+    """The answer to the server's ``success: false``: 503 when its store is down, 404 when the
+    request names something that does not exist, else 400."""
+    status = 503 if error.unavailable else 404 if error.not_found else 400
+    return ApiError(status, str(error))
 
 
 class ApiHandler(tornado.web.RequestHandler):
@@ -76,6 +97,9 @@ class ApiHandler(tornado.web.RequestHandler):
                 {"Retry-After": str(math.ceil(wait))},
             )
 
+    def _request_summary(self) -> str:  # tornado's error log lines: never with a token
+        return f"{self.request.method} {redact(self.request.uri)} ({self.request.remote_ip})"
+
     def required_scope(self) -> str:
         return READ if self.request.method in ("GET", "HEAD") else WRITE
 
@@ -101,12 +125,16 @@ class ApiHandler(tornado.web.RequestHandler):
                 self.context.executor, lambda: function(*args, **kwargs)
             )
         except ServerRefused as error:
-            raise ApiError(404 if error.not_found else 400, str(error)) from None
+            raise refusal(error) from None
         except ConversionError as error:
             raise ApiError(400, str(error)) from None
+        except RosTimeout as error:
+            raise ApiError(504, str(error)) from None
         except RosUnavailable as error:
             raise ApiError(503, str(error)) from None
-        except OSError as error:  # the store's disk or HDFS
+        except LimitExceeded as error:
+            raise ApiError(400, str(error)) from None
+        except (OSError, HadoopError) as error:  # the store's disk or HDFS
             raise ApiError(503, f"the store is unavailable: {error}") from None
 
     # ---- request parsing -----------------------------------------------------------------------
@@ -143,7 +171,9 @@ class ApiHandler(tornado.web.RequestHandler):
         if not self.request.body:
             return {}
         try:
-            return json.loads(self.request.body)
+            return parse_json(self.request.body, self.context.config.limits)
+        except LimitExceeded as error:
+            raise ApiError(400, str(error)) from None
         except (ValueError, UnicodeDecodeError) as error:
             raise ApiError(400, f"the request body is not JSON: {error}") from None
 
@@ -156,6 +186,10 @@ class ApiHandler(tornado.web.RequestHandler):
             return json_to_message(message_class, self.json_body(), "request")
         except ConversionError as error:
             raise ApiError(400, str(error)) from None
+        except (TypeError, ValueError) as error:  # e.g. genpy refusing a negative time
+            raise ApiError(
+                400, f"the request does not fit {message_class._type}: {error}"
+            ) from None
 
     def wants_ros_binary(self) -> bool:
         return ROS_BINARY in self.request.headers.get("Accept", "")
@@ -182,6 +216,18 @@ class ApiHandler(tornado.web.RequestHandler):
     def check_robot(self, robot: str) -> None:
         if not self.principal.may_act_for(robot):
             raise ApiError(403, f"token {self.principal.name!r} may not act for robot {robot!r}")
+
+    async def check_map_write(self, map_name: str) -> None:
+        """403 unless this token may publish a version of ``map_name`` (tokens.py: owners)."""
+        name = map_name or self.context.config.default_map
+        listed = await self.blocking(self.context.bridge.call_server, "list_maps", map_name=name)
+        owners = {robot for info in listed.maps for robot in info.robots}
+        if not self.principal.may_write_map(name, owners):
+            raise ApiError(
+                403,
+                f"token {self.principal.name!r} may not publish map {name!r}, built from "
+                f"{', '.join(sorted(owners))}: it needs the maps:{name} scope",
+            )
 
 
 class NotFoundHandler(ApiHandler):
@@ -230,16 +276,42 @@ class BagsHandler(ApiHandler):
         self.check_robot(robot)
         limit = self.context.config.max_upload_bytes
         # A body somewhat over the limit is read and dropped, so the client gets to read the 413
-        # (most stop reading answers until they have sent their body); far over it, the
-        # connection is closed at once rather than read to the end.
-        drain_limit = 2 * limit + 2**20
+        # (most stop reading answers until they have sent their body); far over it, the 413 is
+        # sent at once and the connection closed rather than read to the end. The handler
+        # counts a chunked body itself: tornado's own body limit would answer a bare 400.
+        self.drain_limit = 2 * limit + 2**20
         length = self.request.headers.get("Content-Length", "")
-        if length.isdigit() and int(length) > drain_limit:
+        if length.isdigit() and int(length) > self.drain_limit:
             raise ApiError(413, f"the bag is {length} bytes; uploads are limited to {limit}")
-        self.request.connection.set_max_body_size(drain_limit)
+        self.request.connection.set_max_body_size(2**62)
+        self.received = 0
         self.upload = SpooledUpload(self.context.spool_dir, limit)
+        self.last_data = time.monotonic()
+        self.watch_idle()
+
+    def watch_idle(self) -> None:
+        """Drop the upload (and close the connection) once it has sent nothing for
+        ``upload_idle_timeout_s``: a stalled client must not hold a spool file and a socket."""
+        if self.upload is None:
+            return
+        timeout = self.context.config.upload_idle_timeout_s
+        idle = time.monotonic() - self.last_data
+        if idle < timeout:
+            IOLoop.current().call_later(timeout - idle, self.watch_idle)
+            return
+        self.upload.discard()
+        self.upload = None
+        self.request.connection.close()
 
     def data_received(self, chunk: bytes) -> None:
+        if self.request.method != "POST":
+            return  # not an upload: answered 405, its body (within max_request_bytes) dropped
+        self.last_data = time.monotonic()
+        self.received += len(chunk)
+        if self.received > self.drain_limit and not self._finished:
+            limit = self.context.config.max_upload_bytes
+            error = ApiError(413, f"the bag is over {self.received} bytes; the limit is {limit}")
+            self.send_error(413, exc_info=(ApiError, error, None))
         if self.upload is None:
             return
         try:
@@ -271,13 +343,22 @@ class BagsHandler(ApiHandler):
         map_name = self.get_query_argument("map", "")
         if map_name:
             self.name_argument("map", map_name)
+        if build:
+            await self.check_map_write(map_name)
         upload, self.upload = self.upload, None
         try:
             record, created = await self.blocking(
-                commit_bag, self.context.store, robot, upload, self.principal.name
+                commit_bag,
+                self.context.store,
+                robot,
+                upload,
+                self.principal.name,
+                self.context.config.limits.max_odometry_jump_m,
             )
         except InvalidBag as error:
             raise ApiError(400, str(error)) from None
+        except BagOfAnotherRobot as error:
+            raise ApiError(409, f"{error.problem}: upload it with that robot's token") from None
         answer: dict[str, Any] = {"bag": bag_json(record), "created": created}
         if build:
             response = await self.blocking(
@@ -289,8 +370,11 @@ class BagsHandler(ApiHandler):
     def on_finish(self) -> None:
         if self.upload is not None:  # the request ended before post() took the upload
             self.upload.discard()
+            self.upload = None
 
-    on_connection_close = on_finish
+    def on_connection_close(self) -> None:
+        self.on_finish()
+        super().on_connection_close()  # ends the wait for the rest of the body
 
 
 class BagHandler(ApiHandler):
@@ -331,7 +415,9 @@ class MapHandler(ApiHandler):
     async def get(self, name: str, suffix: str | None) -> None:
         name = self.name_argument("map", name)
         version = self.number_argument("version", 0, integer=True, bounds=UINT32_RANGE)
-        region = tuple(self.number_argument(key, 0.0) for key in ("x", "y", "w", "h"))
+        region = tuple(
+            self.number_argument(key, 0.0, bounds=REGION_BOUNDS) for key in ("x", "y", "w", "h")
+        )
         form = suffix or ("ros" if self.wants_ros_binary() else "json")
         bridge = self.context.bridge
         listed = await self.blocking(bridge.call_server, "list_maps", map_name=name)
@@ -343,16 +429,26 @@ class MapHandler(ApiHandler):
                 404, f"map {name!r} has no version {version} (latest is {max(versions)})"
             )
         version = version or max(versions)
+        info = next(info for info in listed.maps if info.version == version)
+        region = snap_region(region, info)
+        if region[2] and region[3]:
+            try:
+                check_region(self.context.config.limits, region[2], region[3], info.resolution)
+            except LimitExceeded as error:
+                raise ApiError(400, str(error)) from None
+
+        # Asked for just inside the cells' borders, so that float error never adds a neighbour.
+        inset = CELL_INSET * info.resolution if region[2] and region[3] else 0.0
 
         def make() -> bytes:
             grid = bridge.call_server(
                 "get_map_section",
                 map_name=name,
                 version=version,
-                x=region[0],
-                y=region[1],
-                width=region[2],
-                height=region[3],
+                x=region[0] + inset,
+                y=region[1] + inset,
+                width=region[2] - 2 * inset,
+                height=region[3] - 2 * inset,
             ).map
             trajectory = None
             if form == "png":
@@ -365,12 +461,38 @@ class MapHandler(ApiHandler):
         )
         self.set_header("Content-Type", CONTENT_TYPES[form])
         self.set_header("X-Map-Version", str(version))
+        self.set_header("X-Map-Region", ",".join(f"{value:.9g}" for value in region))
         if form == "ros":
             self.set_header("X-ROS-Type", OccupancyGrid._type)
             self.set_header("X-ROS-MD5", OccupancyGrid._md5sum)
         if form == "zip":
             self.set_header("Content-Disposition", f'attachment; filename="{name}-{version}.zip"')
         self.finish(body)
+
+
+def snap_region(
+    region: tuple[float, float, float, float], info: Any
+) -> tuple[float, float, float, float]:
+    """(x, y, w, h) in metres as the whole cells of map ``info`` (a MapInfo) it covers, clipped
+    to the map: the same cells are one cache entry however the client spells the corners
+    (w=5000.000001 and w=5000 ask for one section). A region that misses the map, or has no
+    positive size, is passed on as it is for the server to refuse."""
+    x, y, width, height = region
+    if not (width and height):
+        return (0.0, 0.0, 0.0, 0.0)  # the whole map
+    resolution, origin = info.resolution, info.origin.position
+    col0 = max(math.floor(round((x - origin.x) / resolution, 6)), 0)
+    row0 = max(math.floor(round((y - origin.y) / resolution, 6)), 0)
+    col1 = min(math.ceil(round((x + width - origin.x) / resolution, 6)), info.width)
+    row1 = min(math.ceil(round((y + height - origin.y) / resolution, 6)), info.height)
+    if width < 0 or height < 0 or col0 >= col1 or row0 >= row1:
+        return region
+    return (
+        round(origin.x + col0 * resolution, 9),
+        round(origin.y + row0 * resolution, 9),
+        round((col1 - col0) * resolution, 9),
+        round((row1 - row0) * resolution, 9),
+    )
 
 
 @tornado.web.stream_request_body
@@ -419,10 +541,23 @@ class MapBuildHandler(MessageBodyHandler):
         if request.map_name not in ("", name):
             raise ApiError(400, "the map name is in the path; leave map_name out of the body")
         request.map_name = name
+        try:
+            check_build_request(
+                self.context.config.limits,
+                request.robots,
+                request.bag_ids,
+                request.particles,
+                request.passes,
+                request.tasks,
+            )
+        except LimitExceeded as error:
+            raise ApiError(400, str(error)) from None
         await self.check_build_scope(request)
+        await self.check_map_write(name)
         response = await self.blocking(bridge.call, service, request)
-        if not response.success:
-            raise ApiError(400, response.message)
+        if not response.success:  # a build naming what is missing is a bad request: 400
+            unavailable = ServerRefused(response.message).unavailable
+            raise ApiError(503 if unavailable else 400, response.message)
         self.write_json(
             {"job_id": response.job_id, "status": f"/api/v1/jobs/{response.job_id}"}, 202
         )
@@ -439,6 +574,34 @@ class MapBuildHandler(MessageBodyHandler):
             record = await self.blocking(self.context.store.get, bag_id)
             if record is None or not self.principal.may_act_for(record.robot):
                 raise ApiError(404, f"no bag with id {bag_id!r}")
+
+
+class MapLocalizeHandler(MessageBodyHandler):
+    """``POST /api/v1/maps/{name}/localize[?version=N]`` with a davinci/Localize request (JSON or
+    ROS binary; the map comes from the path): the robot's pose on the map. Read scope: it changes
+    nothing. 422 when the scan does not say where the robot is."""
+
+    def required_scope(self) -> str:
+        return READ
+
+    async def post(self, name: str) -> None:
+        self.complete_body()
+        name = self.name_argument("map", name)
+        version = self.number_argument("version", 0, integer=True, bounds=UINT32_RANGE)
+        bridge = self.context.bridge
+        service = "/davinci/localize"
+        service_class = await self.blocking(bridge.service_class, service)
+        request = self.request_message(service_class._request_class)
+        if request.map:
+            raise ApiError(400, "the map name is in the path; leave map out of the body")
+        request.map = f"{name}@{version}" if version else name
+        response = await self.blocking(bridge.call, service, request)
+        if not response.success:
+            refused = ServerRefused(response.message)
+            if response.message.startswith(NOT_LOCALIZED_MESSAGE):
+                raise ApiError(422, response.message)
+            raise ApiError(404 if refused.not_found else 400, response.message)
+        self.write_message(response)
 
 
 class MapPlanHandler(MessageBodyHandler):
@@ -516,7 +679,12 @@ class ServiceHandler(MessageBodyHandler):
             raise ApiError(403, f"{service} needs a token valid for every robot")
         service_class = await self.blocking(self.context.bridge.service_class, service)
         request = self.request_message(service_class._request_class)
+        robot = getattr(request, "robot", "")
+        if robot:
+            self.check_robot(robot)
         response = await self.blocking(self.context.bridge.call, service, request)
+        if hasattr(response, "bags"):  # list_bags: only the bags of the token's robots
+            response.bags = [bag for bag in response.bags if self.principal.may_act_for(bag.robot)]
         self.write_message(response)
 
 

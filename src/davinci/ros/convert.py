@@ -18,7 +18,16 @@ from typing import Any
 
 import genpy
 import numpy as np
-from geometry_msgs.msg import Point, Pose, Pose2D, PoseStamped, Quaternion, TransformStamped
+from geometry_msgs.msg import (
+    Point,
+    Pose,
+    Pose2D,
+    PoseStamped,
+    PoseWithCovariance,
+    PoseWithCovarianceStamped,
+    Quaternion,
+    TransformStamped,
+)
 from nav_msgs.msg import MapMetaData, OccupancyGrid, Odometry, Path
 from sensor_msgs.msg import BatteryState, CompressedImage
 from std_msgs.msg import Header
@@ -62,6 +71,31 @@ def pose_from_xy_yaw(x: float, y: float, yaw: float) -> Pose:
 def yaw_of(quaternion: Quaternion) -> float:
     q = quaternion
     return quaternion_to_yaw(q.x, q.y, q.z, q.w)
+
+
+# ---- localization ------------------------------------------------------------------------------
+
+
+def pose_with_covariance(
+    pose: np.ndarray, covariance: np.ndarray, stamp: genpy.Time, frame_id: str = "map"
+) -> PoseWithCovarianceStamped:
+    """A planar pose (x, y, theta) and its (3, 3) covariance as the 6 x 6 (x y z roll pitch yaw)
+    of geometry_msgs/PoseWithCovariance, z, roll and pitch left at zero."""
+    full = np.zeros((6, 6))
+    planar = [0, 1, 5]
+    full[np.ix_(planar, planar)] = covariance
+    return PoseWithCovarianceStamped(
+        header=Header(stamp=stamp, frame_id=frame_id),
+        pose=PoseWithCovariance(pose=pose_from_xy_yaw(*pose), covariance=full.ravel().tolist()),
+    )
+
+
+def laser_scan_arrays(scan: Any) -> tuple[np.ndarray, np.ndarray]:
+    """(ranges, angles) of a sensor_msgs/LaserScan; readings below range_min are invalid (no
+    return), so they become inf as readings beyond range_max are."""
+    ranges = np.asarray(scan.ranges, dtype=np.float64)
+    angles = scan.angle_min + scan.angle_increment * np.arange(len(ranges))
+    return np.where(ranges < scan.range_min, np.inf, ranges), angles
 
 
 # ---- maps --------------------------------------------------------------------------------------

@@ -7,11 +7,13 @@ these methods and convert their records to messages. Requests that cannot be ser
 
 from __future__ import annotations
 
+import contextlib
 import math
+import shutil
 import tempfile
 import threading
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -19,18 +21,42 @@ from typing import Any
 import numpy as np
 
 from davinci.backends import Backend, get_backend
+from davinci.hadoop.errors import HadoopError
 from davinci.io import ScanStream, open_scan_stream
+from davinci.io.errors import DataError
 from davinci.io.stream import concatenate_streams
 from davinci.io.trajectory import read_trajectory
+from davinci.io.validity import check_usable
 from davinci.maps import OccupancyMap
 from davinci.names import validate_name
+from davinci.registration import Match
 from davinci.server.jobs import Job, JobQueue
-from davinci.server.maps import MapRegistry, MapVersion
+from davinci.server.limits import (
+    LimitExceeded,
+    Limits,
+    check_build_request,
+    check_map_extent,
+    check_selected_bags,
+)
+from davinci.server.localization import Hint, LocalizationError, Localizer
+from davinci.server.maps import MapRegistry, MapVersion, parse_map_ref
 from davinci.slam.config import SlamConfig
 
 
 class RequestError(ValueError):
     """A request the server cannot serve; the message says why."""
+
+
+STORE_UNAVAILABLE = "the store is unavailable"
+"""How a RequestError caused by the store's outage begins (the gateway answers it with 503)."""
+
+
+@contextlib.contextmanager
+def store_errors() -> Iterator[None]:
+    try:
+        yield
+    except (OSError, HadoopError) as error:
+        raise RequestError(f"{STORE_UNAVAILABLE}: {error}") from None
 
 
 @dataclass
@@ -60,6 +86,8 @@ class ServerConfig:
     rebuild_after_s: float = 0.0
     """Periodic rebuilds: a map is rebuilt when new bags of its robots arrived and this many
     seconds passed since its last build (0 = only on request)."""
+    limits: Limits = field(default_factory=Limits)
+    """What one request or job may ask for (davinci.server.limits)."""
     rebuild_maps: dict[str, list[str]] = field(default_factory=dict)
     """Which maps the periodic trigger rebuilds, from which robots (default: the default map from
     every configured robot)."""
@@ -90,7 +118,13 @@ class DavinciServer:
         self._on_map = on_map
         state_dir = Path(config.state_dir)
         state_dir.mkdir(parents=True, exist_ok=True)
+        # A job's scratch space, owned by this server alone: what a killed one left goes now,
+        # before the queue re-runs its unfinished jobs.
+        self.work_dir = state_dir / "job-work"
+        shutil.rmtree(self.work_dir, ignore_errors=True)
+        self.work_dir.mkdir()
         self.maps = MapRegistry(state_dir / "maps", mirror=store)
+        self.localizer = Localizer(self.maps)
         self.jobs = JobQueue(
             self._run_job,
             state_dir / "jobs.json",
@@ -123,7 +157,8 @@ class DavinciServer:
         for its latest version or ``NAME@VERSION``) is a served version the bags refine, and the
         map it is a new version of unless ``map_name`` says otherwise.
         """
-        base = self.parse_base_map(base_map) if base_map else None
+        self._check_limits(check_build_request, robots, bag_ids, particles, passes, tasks)
+        base = self.version_of(base_map) if base_map else None
         map_name = map_name or (base.name if base is not None else self.config.default_map)
         self._check_name("map", map_name)
         robots = list(robots) or ([] if bag_ids else list(self.config.robots))
@@ -150,6 +185,7 @@ class DavinciServer:
             "base_map": None if base is None else {"name": base.name, "version": base.version},
         }
         records = self._select_bags(request)
+        self._check_limits(check_selected_bags, len(records))
         request["bag_ids"] = [record.bag_id for record in records]
         request["robots"] = sorted({record.robot for record in records})
         if len(request["robots"]) > 1 and settings["mode"] == "faithful":
@@ -159,12 +195,13 @@ class DavinciServer:
         self._last_build[map_name] = time.time()
         return self.jobs.submit(map_name, request)
 
-    def parse_base_map(self, base_map: str) -> MapVersion:
-        """The served version ``NAME`` (latest) or ``NAME@VERSION`` names."""
-        name, _, number = base_map.partition("@")
-        if number and not number.isdigit():
-            raise RequestError(f"base_map must be NAME or NAME@VERSION, got {base_map!r}")
-        return self.map_version(name, int(number or 0))
+    def version_of(self, map_ref: str) -> MapVersion:
+        """The served version ``NAME`` (its latest) or ``NAME@VERSION`` names."""
+        try:
+            name, number = parse_map_ref(map_ref)
+        except ValueError as error:
+            raise RequestError(str(error)) from None
+        return self.map_version(name, number)
 
     def job_status(self, job_id: str) -> Job:
         job = self.jobs.get(job_id)
@@ -212,15 +249,34 @@ class DavinciServer:
         except KeyError as error:
             raise RequestError(error.args[0]) from None
 
+    def localize(
+        self,
+        map_ref: str,
+        ranges: Sequence[float],
+        angles: Sequence[float],
+        max_range: float,
+        laser_offset: tuple[float, float, float] = (0.0, 0.0, 0.0),
+        hint: Hint | None = None,
+    ) -> tuple[MapVersion, Match | None]:
+        """Where a scan fits map ``map_ref`` (NAME or NAME@VERSION; empty: the default map):
+        the version matched and the match, None when the scan does not say where it is."""
+        version = self.version_of(map_ref)
+        try:
+            match = self.localizer.localize(version, ranges, angles, max_range, laser_offset, hint)
+        except LocalizationError as error:
+            raise RequestError(str(error)) from None
+        return version, match
+
     def list_maps(self, map_name: str = "") -> list[MapVersion]:
         if map_name:
             self._check_name("map", map_name)
         return self.maps.versions(map_name or None)
 
     def list_bags(self, robot: str = "", start: float = 0.0, end: float = 0.0) -> list:
-        if robot:
-            self._check_robot(robot)
-        return self.store.list(robot=robot or None, start=start or None, end=end or None)
+        with store_errors():
+            if robot:
+                self._check_robot(robot)
+            return self.store.list(robot=robot or None, start=start or None, end=end or None)
 
     # ---- periodic rebuilds -------------------------------------------------------------------
 
@@ -249,6 +305,10 @@ class DavinciServer:
     # ---- the job itself ----------------------------------------------------------------------
 
     def _select_bags(self, request: dict[str, Any]) -> list:
+        with store_errors():  # a store that does not answer must not look like "no bags"
+            return self._find_bags(request)
+
+    def _find_bags(self, request: dict[str, Any]) -> list:
         if request["bag_ids"]:
             records = []
             for bag_id in request["bag_ids"]:
@@ -272,19 +332,31 @@ class DavinciServer:
 
     def _run_job(self, job: Job, progress: Callable[[float, str], None]) -> int:
         records = self._select_bags(job.request)
+        limits = self.config.limits
+        check_selected_bags(limits, len(records))
         base_request = job.request.get("base_map")
         base = None
         if base_request is not None:
             base = self.map_version(base_request["name"], base_request["version"])
         progress(0.0, f"reading {len(records)} bag(s)")
-        with tempfile.TemporaryDirectory(prefix=f"davinci-job-{job.job_id}-") as tmp:
+        with tempfile.TemporaryDirectory(prefix=f"{job.job_id}-", dir=self.work_dir) as tmp:
             by_robot: dict[str, list[ScanStream]] = {}
             for record in records:
                 local = self.store.fetch(record.bag_id, Path(tmp) / f"{record.bag_id}.bag")
-                by_robot.setdefault(record.robot, []).append(
-                    open_scan_stream(local, robot=record.robot)
-                )
+                try:
+                    stream = open_scan_stream(local, robot=record.robot)
+                    check_usable(stream, limits.max_odometry_jump_m)
+                except DataError as error:  # named by its id, not by the scratch copy's path
+                    raise RequestError(f"bag {record.bag_id}: {error.problem}") from None
+                by_robot.setdefault(record.robot, []).append(stream)
             streams = [concatenate_streams(by_robot[robot]) for robot in sorted(by_robot)]
+            for stream in streams:
+                check_map_extent(
+                    limits,
+                    stream.odom_poses()[:, :2],
+                    stream.max_range,
+                    job.request["settings"]["resolution"],
+                )
             outdir = Path(tmp) / "map"
             backend = get_backend(self.config.backend, **self.config.backend_options)
             base_map = self.maps.load(base) if base is not None else None
@@ -307,6 +379,12 @@ class DavinciServer:
 
     # ---- validation --------------------------------------------------------------------------
 
+    def _check_limits(self, check: Callable[..., None], *args: Any) -> None:
+        try:
+            check(self.config.limits, *args)
+        except LimitExceeded as error:
+            raise RequestError(str(error)) from None
+
     def _check_name(self, kind: str, name: str) -> None:
         try:
             validate_name(kind, name)
@@ -315,7 +393,11 @@ class DavinciServer:
 
     def _check_robot(self, robot: str) -> None:
         self._check_name("robot", robot)
-        if robot not in self.config.robots and not self.store.list(robot=robot):
+        if robot in self.config.robots:
+            return
+        with store_errors():
+            known = bool(self.store.list(robot=robot))
+        if not known:
             raise RequestError(
                 f"unknown robot {robot!r} (robots: {', '.join(self.config.robots) or 'none'})"
             )

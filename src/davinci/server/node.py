@@ -2,6 +2,11 @@
 
 Services: ``/davinci/build_map``, ``/davinci/job_status``, ``/davinci/get_map_section``,
 ``/davinci/list_maps``, ``/davinci/list_bags``, ``/davinci/list_jobs``,
+``/davinci/get_map_trajectory``, ``/davinci/localize`` (a scan's pose on a map) and the standard
+``/davinci/static_map``
+(nav_msgs/GetMap, so map_server clients work unchanged). Topics: ``/davinci/jobs`` (JobStatus on
+every change), latched ``/davinci/map`` and ``/davinci/map_metadata`` (the latest map),
+latched ``/davinci/map_updated`` (MapInfo of each new version).
 ``/davinci/get_map_trajectory``, the standard ``/davinci/static_map`` (nav_msgs/GetMap, so
 map_server clients work unchanged), and ``/davinci/make_plan`` / ``/davinci/make_plans`` (global
 plans, davinci.server.planning_node). Topics: ``/davinci/jobs`` (JobStatus on every change),
@@ -14,7 +19,6 @@ A bad request gets ``success: false`` and a message saying why; the node never d
 from __future__ import annotations
 
 import functools
-import traceback
 from collections.abc import Callable
 from pathlib import Path
 
@@ -26,15 +30,20 @@ from davinci.msg import JobStatus, MapInfo
 from davinci.ros.convert import (
     bag_info_message,
     job_status_message,
+    laser_scan_arrays,
     map_info_message,
     map_metadata,
     occupancy_grid,
+    pose_with_covariance,
     trajectory_path,
 )
 from davinci.ros.params import float_list, open_store_from_params, robot_list
+from davinci.server.answers import answers_errors
 from davinci.server.building import build_map_files
 from davinci.server.core import DavinciServer, MapDefaults, RequestError, ServerConfig
 from davinci.server.jobs import Job
+from davinci.server.limits import Limits
+from davinci.server.localization import Hint
 from davinci.server.maps import MapVersion
 from davinci.server.planning_node import PlanningServices, planning_config_from_params
 from davinci.slam.config import SlamConfig
@@ -53,26 +62,12 @@ from davinci.srv import (
     ListJobsResponse,
     ListMaps,
     ListMapsResponse,
+    Localize,
+    LocalizeResponse,
 )
 
-
-def answers_errors(response_type: type) -> Callable:
-    """Turn RequestError (and any other failure) into ``success: false`` with the reason."""
-
-    def wrap(handler: Callable) -> Callable:
-        @functools.wraps(handler)
-        def serve(self, request):
-            try:
-                return handler(self, request)
-            except RequestError as error:
-                return response_type(success=False, message=str(error))
-            except Exception as error:  # report, log, keep serving
-                rospy.logerr(f"{handler.__name__} failed: {traceback.format_exc()}")
-                return response_type(success=False, message=f"internal error: {error}")
-
-        return serve
-
-    return wrap
+NOT_LOCALIZED = "not localized"
+"""How a /davinci/localize answer without a pose begins (the gateway tells it from bad requests)."""
 
 
 class ServerNode:
@@ -97,6 +92,7 @@ class ServerNode:
         rospy.Service("/davinci/list_jobs", ListJobs, self.list_jobs)
         rospy.Service("/davinci/get_map_trajectory", GetMapTrajectory, self.get_map_trajectory)
         rospy.Service("/davinci/static_map", GetMap, self.static_map)
+        rospy.Service("/davinci/localize", Localize, self.localize)
         PlanningServices(self.server, planning_config_from_params())
         if self.server.config.rebuild_after_s > 0:
             rospy.Timer(rospy.Duration(min(10.0, self.server.config.rebuild_after_s)), self._tick)
@@ -106,7 +102,7 @@ class ServerNode:
             f"{len(self.server.maps.versions())} map version(s) loaded"
         )
 
-    @answers_errors(BuildMapResponse)
+    @answers_errors(BuildMapResponse, RequestError)
     def build_map(self, request) -> BuildMapResponse:
         job = self.server.build_map(
             robots=request.robots,
@@ -124,14 +120,14 @@ class ServerNode:
         rospy.loginfo(f"job {job.job_id}: build map {job.map_name} from {job.request['bag_ids']}")
         return BuildMapResponse(success=True, message=f"queued job {job.job_id}", job_id=job.job_id)
 
-    @answers_errors(GetJobStatusResponse)
+    @answers_errors(GetJobStatusResponse, RequestError)
     def job_status(self, request) -> GetJobStatusResponse:
         job = self.server.job_status(request.job_id)
         return GetJobStatusResponse(
             success=True, message=job.message, status=job_status_message(job)
         )
 
-    @answers_errors(GetMapSectionResponse)
+    @answers_errors(GetMapSectionResponse, RequestError)
     def get_map_section(self, request) -> GetMapSectionResponse:
         version, section = self.server.map_section(
             request.map_name, request.version, request.x, request.y, request.width, request.height
@@ -143,7 +139,7 @@ class ServerNode:
             map=occupancy_grid(section, version.created),
         )
 
-    @answers_errors(ListMapsResponse)
+    @answers_errors(ListMapsResponse, RequestError)
     def list_maps(self, request) -> ListMapsResponse:
         versions = self.server.list_maps(request.map_name)
         return ListMapsResponse(
@@ -152,7 +148,7 @@ class ServerNode:
             maps=[map_info_message(version) for version in versions],
         )
 
-    @answers_errors(ListBagsResponse)
+    @answers_errors(ListBagsResponse, RequestError)
     def list_bags(self, request) -> ListBagsResponse:
         records = self.server.list_bags(request.robot, request.start.to_sec(), request.end.to_sec())
         return ListBagsResponse(
@@ -161,7 +157,7 @@ class ServerNode:
             bags=[bag_info_message(record) for record in records],
         )
 
-    @answers_errors(ListJobsResponse)
+    @answers_errors(ListJobsResponse, RequestError)
     def list_jobs(self, request) -> ListJobsResponse:
         jobs = self.server.list_jobs()
         return ListJobsResponse(
@@ -170,7 +166,7 @@ class ServerNode:
             jobs=[job_status_message(job) for job in jobs],
         )
 
-    @answers_errors(GetMapTrajectoryResponse)
+    @answers_errors(GetMapTrajectoryResponse, RequestError)
     def get_map_trajectory(self, request) -> GetMapTrajectoryResponse:
         version, poses = self.server.map_trajectory(request.map_name, request.version)
         return GetMapTrajectoryResponse(
@@ -178,6 +174,43 @@ class ServerNode:
             message=f"map {version.name} version {version.version}: {len(poses)} pose(s)",
             version=version.version,
             path=trajectory_path(poses),
+        )
+
+    @answers_errors(LocalizeResponse, RequestError)
+    def localize(self, request) -> LocalizeResponse:
+        scan, offset = request.scan, request.laser_offset
+        ranges, angles = laser_scan_arrays(scan)
+        hint = None
+        if request.use_hint:
+            hint = Hint(
+                request.hint.x,
+                request.hint.y,
+                request.hint.theta,
+                request.linear_window,
+                request.angular_window,
+            )
+        version, match = self.server.localize(
+            request.map, ranges, angles, scan.range_max, (offset.x, offset.y, offset.theta), hint
+        )
+        where = f"map {version.name} version {version.version}"
+        if match is None:
+            searched = "near the hint" if hint else "anywhere on it"
+            return LocalizeResponse(
+                success=False,
+                message=f"{NOT_LOCALIZED}: no pose {searched} fits the scan on {where} "
+                "(too few returns on its walls, several places alike, or beams through walls)",
+                map_name=version.name,
+                map_version=version.version,
+            )
+        x, y, theta = match.pose
+        return LocalizeResponse(
+            success=True,
+            message=f"localized on {where} at ({x:.3f}, {y:.3f}, {theta:.3f}), "
+            f"score {match.score:.3f}",
+            pose=pose_with_covariance(match.pose, match.covariance, scan.header.stamp),
+            score=match.score,
+            map_name=version.name,
+            map_version=version.version,
         )
 
     def static_map(self, request) -> GetMapResponse:
@@ -244,6 +277,7 @@ def config_from_params() -> ServerConfig:
         backend=rospy.get_param("~backend", "local"),
         backend_options=backend_options(),
         defaults=defaults,
+        limits=Limits.from_params(rospy.get_param),
         rebuild_after_s=60.0 * float(rospy.get_param("~rebuild_after_min", 0.0)),
     )
 
@@ -252,6 +286,8 @@ def main() -> int:
     rospy.init_node("davinci_server")
     config = config_from_params()
     store = open_store_from_params(config.state_dir)
+    for leftover in store.remove_debris():
+        rospy.logwarn(f"davinci_server: removed {leftover}, left by a process that was killed")
     ServerNode(functools.partial(DavinciServer, config, store, build_map_files))
     rospy.spin()
     return 0
