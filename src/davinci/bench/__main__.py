@@ -18,11 +18,8 @@ BENCHMARKS = [
     "davinci.bench.localization",
     "davinci.bench.planning",
     "davinci.bench.team",
-<<<<<<< HEAD
-    "davinci.bench.large_log",
-=======
     "davinci.bench.reliability",
->>>>>>> main
+    "davinci.bench.large_log",
 ]
 """Modules with ``run() -> str`` (a markdown section starting ``## Title``); other areas add theirs
 here."""
