@@ -14,7 +14,7 @@
   <arg name="mode" default="rbpf"/>
   <arg name="tasks" default="1" doc="map tasks (particle islands) per pass: 1 keeps all particles resampling together (the local backend threads it over the cores); more spread a run over a cluster"/>
   <arg name="passes" default="1"/>
-  <arg name="resolution" default="0.05" doc="map resolution, m/cell"/>
+  <arg name="resolution" default="" doc="map resolution, m/cell; empty: the engine's default (0.05)"/>
   <arg name="odometry_noise" default="" doc="motion model variances alpha1..alpha4 (Probabilistic Robotics Table 5.6), e.g. '0.01 0.0025 0.0025 0.01'; empty: the engine's default"/>
   <arg name="robot_radius" default="0.2" doc="footprint radius (m) global plans inflate obstacles by"/>
   <arg name="robot_radii" default="" doc="per-robot footprint radii overriding robot_radius, e.g. 'roomba1:0.17,rovio1:0.15'"/>
@@ -26,8 +26,25 @@
   <arg name="tokens_file" default="" doc="bearer tokens (davinci token create); empty: no gateway"/>
   <arg name="tls_cert" default="" doc="PEM certificate: the gateway serves HTTPS"/>
   <arg name="tls_key" default="" doc="PEM private key of tls_cert"/>
+  <!-- Limits (docs/server.md): checked before any work; a request beyond one is refused naming it. -->
+  <arg name="max_robots_per_job" default="16"/>
+  <arg name="max_bags_per_job" default="2000"/>
+  <arg name="max_particles" default="500"/>
+  <arg name="max_passes" default="10"/>
+  <arg name="max_tasks" default="64"/>
+  <arg name="max_map_cells" default="64000000" doc="cells of a job's map (odometry extent + laser range)"/>
+  <arg name="max_odometry_jump_m" default="5.0" doc="odometry step between two scans; bags beyond are refused"/>
+  <arg name="max_region_cells" default="16000000" doc="cells of one map-region request"/>
+  <arg name="max_json_depth" default="32" doc="nesting of a JSON request body"/>
+  <arg name="max_number_digits" default="40" doc="digits of a number in a JSON request body"/>
+  <arg name="ros_timeout_s" default="30" doc="gateway: longest wait for one ROS call (then 504)"/>
+  <arg name="upload_idle_timeout_s" default="30" doc="gateway: drop an upload silent this long"/>
+  <arg name="rate_per_s" default="50" doc="gateway: requests per second per token, sustained"/>
+  <arg name="rate_burst" default="200" doc="gateway: requests a token may send at once"/>
 
-  <node pkg="davinci" type="davinci_server" name="davinci_server" output="screen" required="true">
+  <!-- respawned when it dies (even of SIGKILL): it re-queues the jobs it had not finished -->
+  <node pkg="davinci" type="davinci_server" name="davinci_server" output="screen" respawn="true"
+        respawn_delay="1">
     <param name="store" value="$(arg store)"/>
     <param name="backend" value="$(arg backend)"/>
     <param name="robots" value="$(arg robots)"/>
@@ -43,6 +60,16 @@
     <param name="passes" value="$(arg passes)"/>
     <param name="resolution" value="$(arg resolution)"/>
     <param name="odometry_noise" value="$(arg odometry_noise)"/>
+    <param name="max_robots_per_job" value="$(arg max_robots_per_job)"/>
+    <param name="max_bags_per_job" value="$(arg max_bags_per_job)"/>
+    <param name="max_particles" value="$(arg max_particles)"/>
+    <param name="max_passes" value="$(arg max_passes)"/>
+    <param name="max_tasks" value="$(arg max_tasks)"/>
+    <param name="max_map_cells" value="$(arg max_map_cells)"/>
+    <param name="max_odometry_jump_m" value="$(arg max_odometry_jump_m)"/>
+    <param name="max_region_cells" value="$(arg max_region_cells)"/>
+    <param name="max_json_depth" value="$(arg max_json_depth)"/>
+    <param name="max_number_digits" value="$(arg max_number_digits)"/>
     <param name="robot_radius" value="$(arg robot_radius)"/>
     <param name="robot_radii" value="$(arg robot_radii)"/>
   </node>
@@ -69,5 +96,20 @@
     <param name="tokens_file" value="$(arg tokens_file)"/>
     <param name="tls_cert" value="$(arg tls_cert)"/>
     <param name="tls_key" value="$(arg tls_key)"/>
+    <param name="default_map" value="$(arg default_map)"/>
+    <param name="ros_timeout_s" value="$(arg ros_timeout_s)"/>
+    <param name="upload_idle_timeout_s" value="$(arg upload_idle_timeout_s)"/>
+    <param name="rate_per_s" value="$(arg rate_per_s)"/>
+    <param name="rate_burst" value="$(arg rate_burst)"/>
+    <param name="max_robots_per_job" value="$(arg max_robots_per_job)"/>
+    <param name="max_bags_per_job" value="$(arg max_bags_per_job)"/>
+    <param name="max_particles" value="$(arg max_particles)"/>
+    <param name="max_passes" value="$(arg max_passes)"/>
+    <param name="max_tasks" value="$(arg max_tasks)"/>
+    <param name="max_map_cells" value="$(arg max_map_cells)"/>
+    <param name="max_odometry_jump_m" value="$(arg max_odometry_jump_m)"/>
+    <param name="max_region_cells" value="$(arg max_region_cells)"/>
+    <param name="max_json_depth" value="$(arg max_json_depth)"/>
+    <param name="max_number_digits" value="$(arg max_number_digits)"/>
   </node>
 </launch>

@@ -3,7 +3,10 @@
 import numpy as np
 from slam_room import HIT, MISS, scan_into
 
+from davinci.io import Scan, ScanStream
+from davinci.slam.config import SlamConfig
 from davinci.slam.grid import HIT_X, LOG_ODDS, GridGeometry
+from davinci.slam.known_poses import map_with_known_poses
 from davinci.slam.raycast import trace_cells
 from davinci.slam.tiles import ParticleMaps
 
@@ -39,12 +42,22 @@ def test_a_ray_leaving_the_grid_stops_at_the_border():
     assert not reached
 
 
-def scan_grid(*readings, max_range=80.0, cap=3.0):
+def scan_grid(*readings, max_range=80.0, cap=3.0, no_return_range=None, obstacle=HIT):
     geometry = GridGeometry(0.0, 0.0, 0.1, 50, 50)
     maps = ParticleMaps.empty(1, geometry)
-    # Laser in the middle of cell (10, 25) looking along +x, one beam.
+    # Laser in the middle of cell (10, 25) looking along +x, the beams in turn.
     pose = np.array([1.05, 2.55, 0.0])
-    scan_into(maps, geometry, pose, readings, np.zeros(len(readings)), cap, max_range=max_range)
+    scan_into(
+        maps,
+        geometry,
+        pose,
+        readings,
+        np.zeros(len(readings)),
+        cap,
+        max_range=max_range,
+        no_return_range=no_return_range,
+        obstacle=obstacle,
+    )
     cells = maps.dense(0, geometry)[25]
     return cells[:, LOG_ODDS], cells[:, HIT_X:]
 
@@ -68,6 +81,30 @@ def test_a_max_range_reading_clears_up_to_the_cap_and_marks_nothing():
     assert (row[10:41] == MISS).all()
     assert (row[41:] == 0).all()
     assert row.max() == 0
+
+
+def test_a_no_return_beam_clears_only_up_to_the_no_return_range():
+    row, _ = scan_grid(81.83, no_return_range=2.0)  # clear 2.0 m -> cells 10..30
+    assert (row[10:31] == MISS).all()
+    assert (row[31:] == 0).all()
+
+
+def test_a_no_return_beam_stops_before_a_known_obstacle():
+    row, offsets = scan_grid(1.02, 81.83)  # a wall at cell 20, then a beam without a return
+    assert (row[10:20] == 2 * MISS).all()
+    assert row[20] == HIT and offsets[20, 2] == 1
+    assert (row[21:] == 0).all()  # nothing painted free behind the wall
+
+
+def test_a_no_return_beam_clears_a_cell_not_yet_confident():
+    row, _ = scan_grid(1.02, 81.83, obstacle=2 * HIT)  # one hit is not yet a wall
+    assert row[20] == HIT + MISS and (row[21:31] == MISS).all()
+
+
+def test_a_return_beyond_an_obstacle_still_clears_it():
+    row, _ = scan_grid(1.02, 2.02)  # the obstacle at cell 20 is gone: the map changes its mind
+    assert row[20] == HIT + MISS
+    assert (row[21:30] == MISS).all() and row[30] == HIT
 
 
 def test_a_return_beyond_the_cap_is_treated_as_no_return():
@@ -98,3 +135,20 @@ def test_growing_a_grid_keeps_every_cell_where_it_was_in_the_world():
     column, row = new.cells_of(np.array([[2.07, 2.55]]))[0]
     assert after[row, column, LOG_ODDS] == HIT
     assert after.astype(int).sum() == before.astype(int).sum()
+
+
+def test_maps_from_known_poses_paint_nothing_behind_a_wall_either():
+    """The team map renders with the same update: a beam without a return seen after a wall
+    (three scans of it: a confident obstacle) clears up to the wall and no further."""
+    angles = np.linspace(-0.1, 0.1, 5)
+    walls = [Scan(float(t), np.full(5, 2.0), angles, np.zeros(3)) for t in range(3)]
+    gone = Scan(3.0, np.full(5, 81.83), angles, np.zeros(3))
+    stream = ScanStream("four scans", 80.0, np.zeros(3), [*walls, gone])
+    log_odds, geometry = map_with_known_poses(
+        [(stream, np.zeros((4, 3)))], SlamConfig(resolution=0.1)
+    )
+    (laser, row), (near_wall, _) = geometry.cells_of(np.array([[0.0, 0.0], [2.0, 0.0]]))
+    along = log_odds[row]
+    wall = int(np.argmax(along))
+    assert abs(wall - near_wall) <= 1 and (along[laser : wall - 1] < 0).all()  # beams fan out
+    assert wall + 10 < len(along) and (along[wall + 1 :] == 0).all()

@@ -18,6 +18,8 @@ BENCHMARKS = [
     "davinci.bench.localization",
     "davinci.bench.planning",
     "davinci.bench.team",
+    "davinci.bench.reliability",
+    "davinci.bench.large_log",
 ]
 """Modules with ``run() -> str`` (a markdown section starting ``## Title``); other areas add theirs
 here."""

@@ -7,7 +7,12 @@ transport like the node, never a second owner of the job queue.
 
 from __future__ import annotations
 
+import io
+import struct
 import threading
+from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import TimeoutError as FuturesTimeout
 from typing import Any
 
 import genpy
@@ -15,9 +20,12 @@ import rospy
 import rosservice
 import rostopic
 
+from davinci.gateway.message_conversion import ConversionError
+
 SERVER_NAMESPACE = "/davinci"
 # The server's messages for requests naming something that does not exist (davinci.server.core).
 NOT_FOUND_MESSAGES = ("unknown job id", "no map named", "has no version", "unknown bag id")
+STORE_UNAVAILABLE = "the store is unavailable"  # davinci.server.core.STORE_UNAVAILABLE
 # How /davinci/localize begins an answer without a pose (davinci.server.node.NOT_LOCALIZED).
 NOT_LOCALIZED_MESSAGE = "not localized"
 
@@ -26,12 +34,21 @@ class RosUnavailable(RuntimeError):
     """A service or topic that is not (or no longer) offered on the ROS graph."""
 
 
+class RosTimeout(RosUnavailable):
+    """A ROS call that did not answer within the bridge's timeout."""
+
+
 class ServerRefused(ValueError):
     """The DAvinCi server answered ``success: false``; the message is its reason."""
 
     @property
     def not_found(self) -> bool:
         return any(phrase in str(self) for phrase in NOT_FOUND_MESSAGES)
+
+    @property
+    def unavailable(self) -> bool:
+        """The server could not reach its store: a 503, as the gateway's own store errors."""
+        return str(self).startswith(STORE_UNAVAILABLE)
 
 
 class LatchedTopic:
@@ -53,8 +70,13 @@ class LatchedTopic:
 
 
 class RosBridge:
-    def __init__(self, timeout_s: float = 30.0) -> None:
+    """ROS calls with a deadline: each runs on the bridge's own threads and is given up after
+    ``timeout_s`` (rospy's service calls have no timeout of their own), so a server that is
+    slow to answer one client leaves the gateway's workers free for the others."""
+
+    def __init__(self, timeout_s: float = 30.0, threads: int = 32) -> None:
         self.timeout_s = timeout_s
+        self._calls = ThreadPoolExecutor(threads, thread_name_prefix="ros-call")
         self._lock = threading.Lock()
         self._service_classes: dict[str, type] = {}
         self._topics: dict[str, LatchedTopic] = {}
@@ -67,7 +89,7 @@ class RosBridge:
             if service in self._service_classes:
                 return self._service_classes[service]
         try:
-            found = rosservice.get_service_class_by_name(service)
+            found = self._bounded(service, rosservice.get_service_class_by_name, service)
         except (rosservice.ROSServiceException, rosservice.ROSServiceIOException) as error:
             raise RosUnavailable(f"service {service} is not available: {error}") from None
         with self._lock:
@@ -75,13 +97,35 @@ class RosBridge:
         return found
 
     def call(self, service: str, request: genpy.Message) -> genpy.Message:
-        """Call ``service`` with ``request``; RosUnavailable if no node offers it."""
+        """Call ``service`` with ``request``; RosUnavailable if no node offers it, RosTimeout
+        if it does not answer in time, ServerRefused if it raised an error naming something
+        that does not exist (nav_msgs/GetMap has no other way to say "no such map")."""
         service_class = self.service_class(service)
+        proxy = rospy.ServiceProxy(service, service_class)
+        try:
+            request.serialize(io.BytesIO())  # a field out of its type's range is the client's
+        except (genpy.SerializationError, struct.error, TypeError, ValueError) as error:
+            message = f"the request does not fit {service_class._type}: {error}"
+            raise ConversionError(message) from None
         try:
             rospy.wait_for_service(service, timeout=self.timeout_s)
-            return rospy.ServiceProxy(service, service_class)(request)
-        except (rospy.ROSException, rospy.ServiceException) as error:
+            return self._bounded(service, proxy, request)
+        except rospy.ServiceException as error:
+            if ServerRefused(str(error)).not_found:
+                raise ServerRefused(str(error)) from None
             raise RosUnavailable(f"service {service} failed: {error}") from None
+        except rospy.ROSException as error:
+            raise RosUnavailable(f"service {service} failed: {error}") from None
+
+    def _bounded(self, service: str, function: Callable[..., Any], *args: Any) -> Any:
+        future = self._calls.submit(function, *args)
+        try:
+            return future.result(timeout=self.timeout_s)
+        except FuturesTimeout:
+            future.cancel()
+            raise RosTimeout(
+                f"service {service} did not answer within {self.timeout_s:g} s (ros_timeout_s)"
+            ) from None
 
     def call_server(self, name: str, **fields: Any) -> genpy.Message:
         """Call the DAvinCi server's ``/davinci/<name>``; ServerRefused if it says no."""

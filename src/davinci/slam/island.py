@@ -22,6 +22,7 @@ from davinci.slam.grid import TILE, GridGeometry, to_fixed_log_odds
 from davinci.slam.likelihood_field import usable_beams
 from davinci.slam.motion import sample_motion_model_odometry, wrap_angle
 from davinci.slam.occupancy import integrate_scans
+from davinci.slam.paths import ParticlePaths
 from davinci.slam.raycast import beam_endpoints, beam_returns, laser_poses_of, ray_buffer
 from davinci.slam.resampling import (
     copy_plan,
@@ -61,8 +62,8 @@ class Island:
     """The K particles' maps on ``geometry``, sharing tiles; None until the first scan is mapped."""
     geometry: GridGeometry | None
     """None until the first scan is mapped."""
-    trajectories: np.ndarray
-    """(K, T, 3) pose of each particle's path at every scan processed so far."""
+    trajectories: ParticlePaths
+    """Each particle's path: its pose at every scan processed so far."""
     last_odom: np.ndarray | None = None
     neff_history: list[float] = field(default_factory=list)
     resample_count: int = 0
@@ -75,7 +76,7 @@ class Island:
             accumulated=np.zeros(count),
             maps=None,
             geometry=None,
-            trajectories=np.zeros((count, 0, 3)),
+            trajectories=ParticlePaths(np.zeros((count, 0, 3))),
         )
 
     def __len__(self) -> int:
@@ -108,6 +109,7 @@ class IslandFilter:
         self.hit = to_fixed_log_odds(config.log_odds_hit)
         self.miss = to_fixed_log_odds(config.log_odds_miss)
         self.limit = to_fixed_log_odds(config.log_odds_limit)
+        self.obstacle = to_fixed_log_odds(config.obstacle_log_odds)
         self.match_params = np.array(
             [
                 config.kernel_size,
@@ -120,8 +122,8 @@ class IslandFilter:
         self.steps = np.array([config.linear_step, config.angular_step])
         self.weight_gain = 1.0 / (config.observation_gain * config.particles)
 
-    def process(self, scan: Scan, trajectory_slot: int) -> None:
-        """One FastSLAM step with ``scan``; its poses go to ``trajectories[:, trajectory_slot]``."""
+    def process(self, scan: Scan) -> None:
+        """One FastSLAM step with ``scan``; its poses are appended to the particles' paths."""
         island = self.island
         if island.geometry is None:
             self.start_maps(scan)
@@ -134,7 +136,7 @@ class IslandFilter:
             island.accumulated += log_likelihoods
         island.last_odom = np.asarray(scan.odom_pose, dtype=np.float64)
         self.update_maps(scan)
-        island.trajectories[:, trajectory_slot] = island.poses
+        island.trajectories.append(island.poses)
         if self.config.mode == "rbpf":
             self._resample_if_degenerate()
 
@@ -235,10 +237,10 @@ class IslandFilter:
     def _traced_beams(self, scan: Scan) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(laser poses (K, 3), where each particle's beams end as the map update traces them
         (K, n, 2), which beams end in a hit (n,)): a return within the cap is traced to it, any
-        other beam to the cap."""
+        other beam to the no-return range."""
         laser_poses = laser_poses_of(self.island.poses, self.laser_offset)
         returns = beam_returns(scan.ranges, self.max_range, self.config.range_cap)
-        lengths = np.where(returns, scan.ranges, self.config.range_cap)
+        lengths = np.where(returns, scan.ranges, self.config.no_return_range)
         ends = beam_endpoints(laser_poses, lengths, scan.angles).reshape(len(laser_poses), -1, 2)
         return laser_poses, ends, returns
 
@@ -270,6 +272,8 @@ class IslandFilter:
             scan.angles,
             self.max_range,
             config.range_cap,
+            config.no_return_range,
+            self.obstacle,
             self.hit,
             self.miss,
             self.limit,
@@ -297,8 +301,9 @@ class IslandFilter:
             return
         sources, targets = copy_plan(low_variance_resample(weights, self.rng))
         for source, target in zip(sources, targets, strict=True):
-            for array in (island.poses, island.accumulated, island.trajectories):
+            for array in (island.poses, island.accumulated):
                 array[target] = array[source]
+            island.trajectories.copy(source, target)
             island.maps.copy_particle(source, target)
         island.log_weights[:] = 0.0
         island.resample_count += 1

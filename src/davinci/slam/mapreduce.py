@@ -12,7 +12,8 @@ Records (see :mod:`davinci.slam.records`):
   arrays, for passes after the first: ``poses (K,3) accumulated (K,) tables (K,rows,columns)
   int32 tiles (N,16,16,4) int8 geometry (5,) trajectories (K,start,3) last_odom (3,)`` (the maps
   as tile tables into the tiles they use, see davinci.slam.tiles).
-- ``island``: meta as the task plus ``resample_count, neff_history, filter_seconds``; arrays
+- ``island``: meta as the task plus ``resample_count, neff_history, filter_seconds,
+  seconds_per_scan`` (davinci.slam.scan_clock); arrays
   ``poses log_weights accumulated geometry last_odom`` for all K particles, and ``tables``,
   ``tiles`` and ``trajectories`` for all of them if another pass follows, else only for the
   island's best.
@@ -37,8 +38,10 @@ from davinci.io import ScanStream
 from davinci.slam.config import SlamConfig
 from davinci.slam.grid import LOG_ODDS, GridGeometry
 from davinci.slam.island import Island, IslandFilter
+from davinci.slam.paths import ParticlePaths
 from davinci.slam.records import decode_record, encode_record
 from davinci.slam.resampling import low_variance_resample, normalized_weights
+from davinci.slam.scan_clock import ScanClock
 from davinci.slam.tiles import ParticleMaps, compact, concatenate, dense_cells, regrid_tables
 
 Progress = Callable[[int], None]
@@ -101,7 +104,7 @@ def _island_arrays(island: Island, keep: np.ndarray) -> dict[str, np.ndarray]:
         "last_odom": island.last_odom,
         "tables": tables,
         "tiles": tiles,
-        "trajectories": island.trajectories[keep],
+        "trajectories": island.trajectories.of(keep),
     }
 
 
@@ -127,22 +130,23 @@ def run_map_task(
             accumulated=arrays["accumulated"].copy(),
             maps=ParticleMaps.from_tiles(arrays["tables"], arrays["tiles"]),
             geometry=GridGeometry.from_list(arrays["geometry"]),
-            trajectories=arrays["trajectories"],
+            trajectories=ParticlePaths(arrays["trajectories"]),
             last_odom=arrays["last_odom"],
         )
     else:
         size = config.island_sizes()[island_index]
         island = Island.starting_at(scans[0].odom_pose, size)
-    history = island.trajectories
-    island.trajectories = np.zeros((len(island), stop, 3))
-    island.trajectories[:, : history.shape[1]] = history
+    if len(island.trajectories) != start:
+        raise ValueError(f"map task from scan {start} got paths of {len(island.trajectories)}")
     rng = island_rng(config, pass_index, island_index, meta.get("batch", 0))
     island_filter = IslandFilter(
         island, config, scans.max_range, scans.laser_offset, rng, threads=threads
     )
     began = time.perf_counter()
+    clock = ScanClock()
     for index in range(start, stop):
-        island_filter.process(scans[index], index)
+        island_filter.process(scans[index])
+        clock.tick()
         if progress is not None:
             progress(1)
     final = pass_index == len(pass_windows(config, len(scans))) - 1
@@ -155,6 +159,7 @@ def run_map_task(
         resample_count=island.resample_count,
         neff_history=island.neff_history,
         filter_seconds=time.perf_counter() - began,
+        seconds_per_scan=clock.summary(),
     )
     return encode_record(out_meta, _island_arrays(island, keep))
 
@@ -245,7 +250,8 @@ def rank_islands(records: list[bytes]) -> tuple[list[Summary], int, int]:
 
 
 def island_stats(summaries: list[Summary]) -> list[dict[str, Any]]:
-    """What the report shows of each island: particles, resamplings, N_eff, filter time."""
+    """What the report shows of each island: particles, resamplings, N_eff, filter time and
+    seconds per scan at the start and the end."""
     return [
         {
             "island_index": meta["island_index"],
@@ -253,6 +259,7 @@ def island_stats(summaries: list[Summary]) -> list[dict[str, Any]]:
             "resample_count": meta["resample_count"],
             "neff_history": meta["neff_history"],
             "filter_seconds": meta["filter_seconds"],
+            "seconds_per_scan": meta["seconds_per_scan"],
         }
         for meta, arrays, _ in summaries
     ]
