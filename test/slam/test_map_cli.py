@@ -92,9 +92,12 @@ def test_davinci_map_rejects_a_bad_size(tmp_path):
 
 
 def test_davinci_map_refuses_a_size_under_a_room_and_says_it_is_in_cells(tmp_path):
-    # 10x10 taken for metres would silently be a 1 m map at the default 0.1 m/cell.
+    # 10x10 taken for metres would silently be a 1 m map at 0.1 m/cell.
     done = subprocess.run(
-        ["davinci", "map", str(INTEL_LOG), "-o", str(tmp_path / "out"), "--size", "10x10"],
+        [
+            *("davinci", "map", str(INTEL_LOG), "-o", str(tmp_path / "out")),
+            *("--size", "10x10", "--resolution", "0.1"),
+        ],
         capture_output=True,
         text=True,
     )
