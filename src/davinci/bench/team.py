@@ -75,7 +75,8 @@ def relation_scores(trajectories: dict[str, np.ndarray]) -> tuple:
     poses, owner = poses[order], owner[order]
     ends = [match_stamps(relations[:, k], poses[:, 0], DEFAULT_STAMP_TOLERANCE) for k in (0, 1)]
     crossing = (ends[0] >= 0) & (ends[1] >= 0) & (owner[ends[0]] != owner[ends[1]])
-    return relation_errors(poses, relations), relation_errors(poses, relations[crossing])
+    cross = relation_errors(poses, relations[crossing]) if crossing.any() else None
+    return relation_errors(poses, relations), cross
 
 
 def _row(name: str, run: dict, single: dict, scores: tuple) -> str:
@@ -144,7 +145,7 @@ def run() -> str:
         folder = Path(scratch)
         single = davinci_map([INTEL_LOG], folder / "single")
         whole = {"robot1": read_trajectory(folder / "single" / "trajectory.txt")}
-        rows.append(_row("one robot, whole log", single, single, (relation_scores(whole)[0], None)))
+        rows.append(_row("one robot, whole log", single, single, relation_scores(whole)))
         print(rows[-1], flush=True)
 
         trio = []
