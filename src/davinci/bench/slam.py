@@ -90,15 +90,33 @@ def children_cpu_seconds() -> float:
     return usage.ru_utime + usage.ru_stime
 
 
-def run_one(mode: str, particles: int, seed: int, skip: int, out: Path) -> dict[str, float]:
-    load = os.getloadavg()[0]
+def davinci_command(*arguments: str) -> list[str]:
+    """A ``davinci`` command line run by this interpreter (no console script needed)."""
+    return [
+        sys.executable,
+        "-c",
+        "from davinci.cli import main; raise SystemExit(main())",
+        *arguments,
+    ]
+
+
+def run_measured(command: list[str]) -> dict[str, float]:
+    """Run ``command``: its wall seconds, the CPU seconds of its process tree and the peak total
+    PSS (MiB) of that tree."""
     cpu_before = children_cpu_seconds()
     began = time.perf_counter()
-    total_memory = run_watching_memory(
-        [
-            sys.executable,
-            "-c",
-            "from davinci.cli import main; raise SystemExit(main())",
+    total_memory = run_watching_memory(command)
+    return {
+        "wall": time.perf_counter() - began,
+        "cpu": children_cpu_seconds() - cpu_before,
+        "total_memory": total_memory,
+    }
+
+
+def run_one(mode: str, particles: int, seed: int, skip: int, out: Path) -> dict[str, float]:
+    load = os.getloadavg()[0]
+    measured = run_measured(
+        davinci_command(
             "map",
             str(INTEL_LOG),
             "-o",
@@ -113,24 +131,21 @@ def run_one(mode: str, particles: int, seed: int, skip: int, out: Path) -> dict[
             str(seed),
             "--beam-skip",
             str(skip),
-        ]
+        )
     )
-    wall = time.perf_counter() - began
-    cpu = children_cpu_seconds() - cpu_before
+    wall = measured["wall"]
     report = json.loads((out / "report.json").read_text())
     trajectory = read_trajectory(out / "trajectory.txt")
     relations = relation_errors(trajectory, load_relations(DATASETS / "intel.relations"))
     ate = ate_rmse(trajectory, read_trajectory(DATASETS / "intel-reference.txt"))
     duration = trajectory[-1, 0] - trajectory[0, 0]
     return {
-        "wall": wall,
-        "cpu": cpu,
+        **measured,
         "load": load,
         "mapping": report["wall_seconds"]["mapping"],
         "scans_per_s": report["scans"] / report["wall_seconds"]["mapping"],
         "realtime": duration / wall,
         "rss": report["peak_rss_mib"],
-        "total_memory": total_memory,
         "trans": relations.trans_mean,
         "rot": relations.rot_mean_deg,
         "ate": ate.rmse,

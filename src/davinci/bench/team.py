@@ -12,14 +12,12 @@ the cross-robot alignment.
 from __future__ import annotations
 
 import json
-import sys
 import tempfile
-import time
 from pathlib import Path
 
 import numpy as np
 
-from davinci.bench.slam import DATASETS, INTEL_LOG, children_cpu_seconds, run_watching_memory
+from davinci.bench.slam import DATASETS, INTEL_LOG, davinci_command, run_measured
 from davinci.eval import load_relations, relation_errors
 from davinci.eval.poses import DEFAULT_STAMP_TOLERANCE, match_stamps
 from davinci.io import open_scan_stream
@@ -36,34 +34,11 @@ SIM_ROUTES = (
 )
 
 
-def davinci_map(inputs: list[Path], out: Path, *extra: str) -> dict[str, float]:
-    """Run ``davinci map`` in a fresh process; wall, CPU seconds, peak total PSS, its report."""
-    cpu_before = children_cpu_seconds()
-    began = time.perf_counter()
-    memory = run_watching_memory(
-        [
-            sys.executable,
-            "-c",
-            "from davinci.cli import main; raise SystemExit(main())",
-            "map",
-            *map(str, inputs),
-            "-o",
-            str(out),
-            "--particles",
-            str(PARTICLES),
-            "--resolution",
-            str(RESOLUTION),
-            "--seed",
-            str(SEED),
-            *extra,
-        ]
-    )
-    return {
-        "wall": time.perf_counter() - began,
-        "cpu": children_cpu_seconds() - cpu_before,
-        "memory": memory,
-        "report": json.loads((out / "report.json").read_text()),
-    }
+def davinci_map(inputs: list[Path], out: Path, *extra: str) -> dict:
+    """Run ``davinci map`` in a fresh process: wall, CPU seconds, peak total PSS, its report."""
+    settings = ["--particles", str(PARTICLES), "--resolution", str(RESOLUTION), "--seed", str(SEED)]
+    command = davinci_command("map", *map(str, inputs), "-o", str(out), *settings, *extra)
+    return {**run_measured(command), "report": json.loads((out / "report.json").read_text())}
 
 
 def relation_scores(trajectories: dict[str, np.ndarray]) -> tuple:
@@ -88,7 +63,7 @@ def _row(name: str, run: dict, single: dict, scores: tuple) -> str:
     )
     return (
         f"| {name} | {run['wall']:.1f} | {run['wall'] / single['wall']:.2f} | {run['cpu']:.1f} | "
-        f"{run['cpu'] / single['cpu']:.2f} | {run['memory']:.0f} | {placement} | "
+        f"{run['cpu'] / single['cpu']:.2f} | {run['total_memory']:.0f} | {placement} | "
         f"{everything.trans_mean:.3f} / {everything.rot_mean_deg:.2f} ({everything.count}) | "
         f"{cross_text} |"
     )
@@ -173,7 +148,7 @@ def run() -> str:
         combined = {
             "wall": version1["wall"] + version2["wall"],
             "cpu": version1["cpu"] + version2["cpu"],
-            "memory": max(version1["memory"], version2["memory"]),
+            "total_memory": max(version1["total_memory"], version2["total_memory"]),
             "report": version2["report"],
         }
         rows.append(
