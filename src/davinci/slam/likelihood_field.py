@@ -21,7 +21,7 @@ from numba import njit
 
 from davinci.slam.grid import HIT_COUNT, HIT_OFFSET_SCALE, HIT_X, HIT_Y, LOG_ODDS
 from davinci.slam.raycast import beam_returns
-from davinci.slam.tiles import TILE_MASK, TILE_SHIFT, cell_value
+from davinci.slam.tiles import cell_start
 
 FREE_STEP_CELLS = math.sqrt(2.0)
 """How far before the endpoint (in cells) the "beam came through free space" cell is looked at."""
@@ -61,6 +61,9 @@ def likelihood_field_score(
     width, height = int(lattice[3]), int(lattice[4])
     cos, sin = math.cos(laser_pose[2]), math.sin(laser_pose[2])
     free_back = FREE_STEP_CELLS * resolution
+    hit_scale = resolution / HIT_OFFSET_SCALE
+    # Flat views: one index per cell instead of four (numba checks each for wraparound).
+    cells, table_cells, tile_columns = tiles.reshape(-1), table.reshape(-1), table.shape[1]
     score = 0.0
     log_likelihood = 0.0
     found_count = 0
@@ -74,32 +77,27 @@ def likelihood_field_score(
         free_column = math.floor((hx - free_back * dx - origin_x) / resolution) - hit_column
         free_row = math.floor((hy - free_back * dy - origin_y) / resolution) - hit_row
         best = math.inf
-        for row in range(hit_row - kernel, hit_row + kernel + 1):
-            if row < 0 or row >= height:
-                continue
-            for column in range(hit_column - kernel, hit_column + kernel + 1):
-                if column < 0 or column >= width:
-                    continue
-                # tiles.cell_value written out: a call per cell would double the matcher's time.
-                tile = table[row >> TILE_SHIFT, column >> TILE_SHIFT]
-                in_row, in_column = row & TILE_MASK, column & TILE_MASK
-                if tiles[tile, in_row, in_column, LOG_ODDS] <= occupied_above:
+        for row in range(max(hit_row - kernel, 0), min(hit_row + kernel + 1, height)):
+            for column in range(max(hit_column - kernel, 0), min(hit_column + kernel + 1, width)):
+                cell = cell_start(table_cells, tile_columns, row, column)
+                if cells[cell + LOG_ODDS] <= occupied_above:
                     continue
                 before_row, before_column = row + free_row, column + free_column
                 if (
                     0 <= before_row < height
                     and 0 <= before_column < width
-                    and cell_value(table, tiles, before_row, before_column, LOG_ODDS)
+                    and cells[
+                        cell_start(table_cells, tile_columns, before_row, before_column) + LOG_ODDS
+                    ]
                     > occupied_above
                 ):
                     continue
                 # Distance to the cell's mean hit position, or its centre if it has none.
                 cx = origin_x + (column + 0.5) * resolution - hx
                 cy = origin_y + (row + 0.5) * resolution - hy
-                if tiles[tile, in_row, in_column, HIT_COUNT] > 0:
-                    scale = resolution / HIT_OFFSET_SCALE
-                    cx += tiles[tile, in_row, in_column, HIT_X] * scale
-                    cy += tiles[tile, in_row, in_column, HIT_Y] * scale
+                if cells[cell + HIT_COUNT] > 0:
+                    cx += cells[cell + HIT_X] * hit_scale
+                    cy += cells[cell + HIT_Y] * hit_scale
                 best = min(best, cx * cx + cy * cy)
         if best < math.inf:
             score += math.exp(-best / sigma)

@@ -58,6 +58,7 @@ def hill_climb(
     refinement = 0
     candidate = np.empty(3)
     best_candidate = current.copy()
+    came_back = -1  # the move undoing the last one: it leads to the pose just left, scored lower
     while current_score > best_score or refinement < refinements:
         if best_score >= current_score:
             refinement += 1
@@ -65,7 +66,10 @@ def hill_climb(
             angular *= 0.5
         best_score = current_score
         best_candidate[:] = current
+        taken = -1
         for move in range(6):
+            if move == came_back:
+                continue
             candidate[:] = current
             axis, sign = move // 2, 1.0 if move % 2 == 0 else -1.0
             candidate[axis] += sign * (angular if axis == 2 else linear)
@@ -83,7 +87,9 @@ def hill_climb(
             if score > current_score:
                 current_score = score
                 best_candidate[:] = candidate
+                taken = move
         current[:] = best_candidate
+        came_back = taken ^ 1 if taken >= 0 else -1
     return current, current_score
 
 

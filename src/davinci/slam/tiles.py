@@ -46,6 +46,18 @@ def cell_value(table: np.ndarray, tiles: np.ndarray, row: int, column: int, chan
     ]
 
 
+@njit(cache=True, inline="always")
+def cell_start(table_cells: np.ndarray, tile_columns: int, row: int, column: int) -> int:
+    """Where cell (row, column)'s first channel is in ``tiles.reshape(-1)``, for the map whose
+    ``table.reshape(-1)`` is ``table_cells`` (``tile_columns`` = table.shape[1]).
+
+    Inlined (numba IR), so a kernel pays no call per cell.
+    """
+    tile = table_cells[(row >> TILE_SHIFT) * tile_columns + (column >> TILE_SHIFT)]
+    in_tile = ((row & TILE_MASK) << TILE_SHIFT) + (column & TILE_MASK)
+    return ((tile << (2 * TILE_SHIFT)) + in_tile) * CHANNELS
+
+
 @njit(cache=True)
 def own_tile(
     table: np.ndarray,
