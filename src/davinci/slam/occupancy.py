@@ -52,7 +52,7 @@ def integrate_scan(
     table: np.ndarray,
     tiles: np.ndarray,
     references: np.ndarray,
-    pool: np.ndarray,
+    copies: np.ndarray,
     lattice: np.ndarray,
     laser_pose: np.ndarray,
     ranges: np.ndarray,
@@ -66,7 +66,8 @@ def integrate_scan(
     limit: int,
     cells: np.ndarray,
 ) -> None:
-    """Update one particle's map (tile ``table``, see davinci.slam.tiles) with one scan.
+    """Update one particle's map (tile ``table``, see davinci.slam.tiles) with one scan,
+    copying shared tiles into its spare ones (``copies``, tiles.own_tile).
 
     ``lattice`` is (origin x, origin y, resolution, width, height) of the grid.
     """
@@ -92,7 +93,7 @@ def integrate_scan(
             if not returned and tiles[tile, in_row, in_column, LOG_ODDS] >= obstacle:
                 break  # a known wall: a beam without a return clears nothing beyond it
             if references[tile] != 1:  # shared (or the unknown tile): copy on write
-                tile = own_tile(table, row, column, tiles, references, pool)
+                tile = own_tile(table, row, column, tiles, references, copies)
             if index < free_count:
                 _add_log_odds(tiles, tile, in_row, in_column, miss, limit)
             else:
@@ -107,12 +108,12 @@ def integrate_scan(
                 )
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def integrate_scans(
     tables: np.ndarray,
     tiles: np.ndarray,
     references: np.ndarray,
-    pool: np.ndarray,
+    copies: np.ndarray,
     lattice: np.ndarray,
     laser_poses: np.ndarray,
     ranges: np.ndarray,
@@ -128,14 +129,16 @@ def integrate_scans(
 ) -> None:
     """Update every particle's map (K tables) with the same scan seen from its own laser pose.
 
-    The pool must have room for the tiles this copies (ParticleMaps.reserve).
+    ``copies`` (K, ...) are the maps' spare tiles (ParticleMaps.spare_tiles, then settle).
+    Maps that share tiles can be updated on several threads at once (each a slice of the K):
+    until the settle no tile changes owner.
     """
     for particle in range(tables.shape[0]):
         integrate_scan(
             tables[particle],
             tiles,
             references,
-            pool,
+            copies[particle],
             lattice,
             laser_poses[particle],
             ranges,
