@@ -23,28 +23,29 @@ from numba import njit
 
 from davinci.slam.grid import HIT_COUNT, HIT_OFFSET_SCALE, HIT_X, LOG_ODDS
 from davinci.slam.raycast import beam_returns, cell_of, trace_cells
-from davinci.slam.tiles import TILE_MASK, TILE_SHIFT, own_tile
+from davinci.slam.tiles import TILE_VALUES, cell_start, own_tile
 
 HIT_MEAN_WINDOW = 16
 """A cell's mean hit position is the exact mean of its first hits, then a running mean of about
 this many (a weight of 1/16 still moves the int8 mean by 1.6 mm steps at 0.05 m cells)."""
 
 
-@njit(cache=True)
-def _add_log_odds(tiles: np.ndarray, tile: int, row: int, column: int, delta: int, limit: int):
-    value = tiles[tile, row, column, LOG_ODDS] + delta
-    tiles[tile, row, column, LOG_ODDS] = max(-limit, min(limit, value))
+@njit(cache=True, inline="always")
+def _add_log_odds(values: np.ndarray, cell: int, delta: int, limit: int) -> None:
+    """Add ``delta`` to the log-odds of the cell at ``cell`` in the flat tiles ``values``,
+    clamped to +-limit (inlined: it runs on every cell a beam crosses)."""
+    values[cell + LOG_ODDS] = max(-limit, min(limit, values[cell + LOG_ODDS] + delta))
 
 
 @njit(cache=True)
-def _add_hit(tiles: np.ndarray, tile: int, row: int, column: int, x: float, y: float) -> None:
+def _add_hit(values: np.ndarray, cell: int, x: float, y: float) -> None:
     """Fold the endpoint (x, y), in cells from the cell's centre, into its mean hit position."""
-    count = min(tiles[tile, row, column, HIT_COUNT] + 1, HIT_MEAN_WINDOW)
+    count = min(values[cell + HIT_COUNT] + 1, HIT_MEAN_WINDOW)
     for axis, value in ((0, x), (1, y)):
         scaled = max(-125.0, min(125.0, value * HIT_OFFSET_SCALE))
-        old = tiles[tile, row, column, HIT_X + axis]
-        tiles[tile, row, column, HIT_X + axis] = math.floor(old + (scaled - old) / count + 0.5)
-    tiles[tile, row, column, HIT_COUNT] = count
+        old = values[cell + HIT_X + axis]
+        values[cell + HIT_X + axis] = math.floor(old + (scaled - old) / count + 0.5)
+    values[cell + HIT_COUNT] = count
 
 
 @njit(cache=True)
@@ -74,6 +75,8 @@ def integrate_scan(
     origin_x, origin_y, resolution = lattice[0], lattice[1], lattice[2]
     width, height = int(lattice[3]), int(lattice[4])
     start_column, start_row = cell_of(laser_pose[0], laser_pose[1], origin_x, origin_y, resolution)
+    # Flat views: one index per cell instead of four (numba checks each for wraparound).
+    values, table_cells, tile_columns = tiles.reshape(-1), table.reshape(-1), table.shape[1]
     for beam in range(ranges.shape[0]):
         reading = ranges[beam]
         returned = beam_returns(reading, max_range, range_cap)
@@ -88,21 +91,21 @@ def integrate_scan(
         free_count = count - 1 if reached and returned else count
         for index in range(count):
             row, column = cells[index, 1], cells[index, 0]
-            tile = table[row >> TILE_SHIFT, column >> TILE_SHIFT]
-            in_row, in_column = row & TILE_MASK, column & TILE_MASK
-            if not returned and tiles[tile, in_row, in_column, LOG_ODDS] >= obstacle:
+            cell = cell_start(table_cells, tile_columns, row, column)
+            if not returned and values[cell + LOG_ODDS] >= obstacle:
                 break  # a known wall: a beam without a return clears nothing beyond it
+            tile = cell // TILE_VALUES
             if references[tile] != 1:  # shared (or the unknown tile): copy on write
-                tile = own_tile(table, row, column, tiles, references, copies)
+                cell += (
+                    own_tile(table, row, column, tiles, references, copies) - tile
+                ) * TILE_VALUES
             if index < free_count:
-                _add_log_odds(tiles, tile, in_row, in_column, miss, limit)
+                _add_log_odds(values, cell, miss, limit)
             else:
-                _add_log_odds(tiles, tile, in_row, in_column, hit, limit)
+                _add_log_odds(values, cell, hit, limit)
                 _add_hit(
-                    tiles,
-                    tile,
-                    in_row,
-                    in_column,
+                    values,
+                    cell,
                     (end_x - origin_x) / resolution - end_column - 0.5,
                     (end_y - origin_y) / resolution - end_row - 0.5,
                 )

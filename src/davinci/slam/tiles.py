@@ -24,6 +24,9 @@ from numba import njit
 from davinci.slam.grid import CHANNELS, TILE, TILE_SHIFT, GridGeometry
 
 TILE_MASK = TILE - 1
+TILE_VALUES = TILE * TILE * CHANNELS
+"""int8 values per tile: tile t's cells are values [t * TILE_VALUES, (t + 1) * TILE_VALUES) of
+``tiles.reshape(-1)``."""
 UNKNOWN = 0
 """The all-zero tile; its reference count is EVERYONE, never counted up or down."""
 EVERYONE = 2**30
@@ -55,7 +58,7 @@ def cell_start(table_cells: np.ndarray, tile_columns: int, row: int, column: int
     """
     tile = table_cells[(row >> TILE_SHIFT) * tile_columns + (column >> TILE_SHIFT)]
     in_tile = ((row & TILE_MASK) << TILE_SHIFT) + (column & TILE_MASK)
-    return ((tile << (2 * TILE_SHIFT)) + in_tile) * CHANNELS
+    return tile * TILE_VALUES + in_tile * CHANNELS
 
 
 @njit(cache=True)
