@@ -1,9 +1,13 @@
-"""FastSLAM on the Intel log: wall time, scans/s, real-time factor, peak RSS and accuracy.
+"""FastSLAM on the Intel log: wall time, scans/s, real-time factor, peak RSS and accuracy, and
+the speed against GMapping's measured side by side in the same run.
 
 Each configuration runs in a fresh `davinci map` process, so peak RSS (the report's peak of the
 process and its map task workers) belongs to that run alone. CPU seconds (the run's processes
 together) are printed beside wall time: the machine may be shared, and wall time then says more
-about the neighbours than about the engine.
+about the neighbours than about the engine. The GMapping baseline (../shared/tools/
+gmapping-baseline, davinci.bench.gmapping) runs right before the project's run with the same
+particles, on the same log and cell size, every scan processed: its ratios are what the speed
+targets (issue 13) are stated in, since these machines drift.
 """
 
 from __future__ import annotations
@@ -18,6 +22,7 @@ import tempfile
 import time
 from pathlib import Path
 
+from davinci.bench import gmapping
 from davinci.eval import ate_rmse, load_relations, relation_errors
 from davinci.io.trajectory import read_trajectory
 
@@ -38,7 +43,18 @@ RUNS = [
 seed, and the ATE varies from seed to seed), and the faster matching on every second beam."""
 ATE_TARGET = 0.12
 RESOLUTION = 0.05
-TARGETS = "30 particles <= 25 s, 100 particles <= 85 s, peak RSS <= 512 MiB at 100 particles"
+SPEED_PARTICLES = (30, 100)
+"""The seed-0 runs (every beam) that GMapping runs beside."""
+WALL_RATIO_TARGET = 0.2
+CPU_RATIO_TARGET = 0.35
+MEMORY_TARGET_MIB = 512
+TARGETS = (
+    f"wall time <= {WALL_RATIO_TARGET} and CPU time <= {CPU_RATIO_TARGET} of GMapping's at "
+    f"{' and '.join(map(str, SPEED_PARTICLES))} particles, peak RSS <= {MEMORY_TARGET_MIB} MiB "
+    f"at {SPEED_PARTICLES[-1]} particles"
+)
+CACHE = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "davinci"
+"""Where the GMapping baseline is built (once per version of its source)."""
 
 
 MEMORY_POLL_SECONDS = 0.2
@@ -136,21 +152,52 @@ def run_one(mode: str, particles: int, seed: int, skip: int, out: Path) -> dict[
     wall = measured["wall"]
     report = json.loads((out / "report.json").read_text())
     trajectory = read_trajectory(out / "trajectory.txt")
-    relations = relation_errors(trajectory, load_relations(DATASETS / "intel.relations"))
-    ate = ate_rmse(trajectory, read_trajectory(DATASETS / "intel-reference.txt"))
     duration = trajectory[-1, 0] - trajectory[0, 0]
     return {
         **measured,
+        **accuracy(trajectory),
         "load": load,
         "mapping": report["wall_seconds"]["mapping"],
         "scans_per_s": report["scans"] / report["wall_seconds"]["mapping"],
         "realtime": duration / wall,
         "rss": report["peak_rss_mib"],
-        "trans": relations.trans_mean,
-        "rot": relations.rot_mean_deg,
-        "ate": ate.rmse,
         "resamples": report["resample_count"],
     }
+
+
+def accuracy(trajectory) -> dict[str, float]:
+    """Relation errors (Kümmerle's 92 Intel relations) and ATE against intel-reference.txt."""
+    relations = relation_errors(trajectory, load_relations(DATASETS / "intel.relations"))
+    ate = ate_rmse(trajectory, read_trajectory(DATASETS / "intel-reference.txt"))
+    return {"trans": relations.trans_mean, "rot": relations.rot_mean_deg, "ate": ate.rmse}
+
+
+def run_gmapping(binary: Path, particles: int, out: Path) -> dict[str, float]:
+    """The GMapping baseline on Intel at RESOLUTION, seed 0: wall, CPU, peak and accuracy."""
+    load = os.getloadavg()[0]
+    path = out / "gmapping.txt"
+    out.mkdir(parents=True, exist_ok=True)
+    measured = run_measured(
+        gmapping.gmapping_command(binary, INTEL_LOG, path, particles, RESOLUTION, 0)
+    )
+    return {**measured, **accuracy(read_trajectory(path)), "load": load}
+
+
+def speed_rows(particles: int, ours: dict[str, float], theirs: dict[str, float]) -> str:
+    """One particle count's line of the side-by-side table, ratios against the targets."""
+    wall, cpu = ours["wall"] / theirs["wall"], ours["cpu"] / theirs["cpu"]
+    verdict = "met" if wall <= WALL_RATIO_TARGET and cpu <= CPU_RATIO_TARGET else "not met"
+    if particles == SPEED_PARTICLES[-1] and ours["rss"] > MEMORY_TARGET_MIB:
+        verdict = "not met (memory)"
+    return (
+        f"| {particles} | {ours['wall']:.1f} / {theirs['wall']:.1f} | "
+        f"{ours['cpu']:.1f} / {theirs['cpu']:.1f} | "
+        f"**{wall:.2f}** | **{cpu:.2f}** | "
+        f"{ours['rss']:.0f} / {ours['total_memory']:.0f} / {theirs['total_memory']:.0f} | "
+        f"{ours['trans']:.3f} / {theirs['trans']:.3f} | {ours['rot']:.2f} / {theirs['rot']:.2f} | "
+        f"{ours['ate']:.3f} / {theirs['ate']:.3f} | {theirs['load']:.1f}, {ours['load']:.1f} | "
+        f"{verdict} |"
+    )
 
 
 def seed_spread(ates: list[float]) -> str:
@@ -165,12 +212,19 @@ def seed_spread(ates: list[float]) -> str:
 
 
 def run() -> str:
-    rows, ates_30 = [], []
+    rows, ates_30, speed = [], [], []
+    binary = gmapping.build(CACHE)
     with tempfile.TemporaryDirectory() as scratch:
         for mode, particles, seed, skip in RUNS:
             out = Path(scratch) / f"{mode}-{particles}-{seed}-{skip}"
+            beside = (mode, seed, skip) == ("rbpf", 0, 0) and particles in SPEED_PARTICLES
+            if beside:
+                theirs = run_gmapping(binary, particles, Path(scratch) / f"gmapping-{particles}")
+                print("gmapping", particles, theirs, flush=True)
             figures = run_one(mode, particles, seed, skip, out)
             print(mode, particles, seed, skip, figures, flush=True)
+            if beside:
+                speed.append(speed_rows(particles, figures, theirs))
             if (mode, particles, skip) == ("rbpf", 30, 0):
                 ates_30.append(figures["ate"])
             rows.append(
@@ -190,6 +244,16 @@ def run() -> str:
             *rows,
         ]
     )
+    speed_table = "\n".join(
+        [
+            "| particles | wall s, ours / GMapping | CPU s, ours / GMapping | wall ratio "
+            "| CPU ratio | peak MiB, ours RSS / ours total / GMapping | trans m, ours / GMapping "
+            "| rot deg, ours / GMapping | ATE m, ours / GMapping | load at start, GMapping, ours "
+            "| targets |",
+            "|---|---|---|---|---|---|---|---|---|---|---|",
+            *speed,
+        ]
+    )
     return (
         "## FastSLAM on Intel (910 scans, 2650 s of log)\n\n"
         f"`davinci map intel-raw.clf --resolution {RESOLUTION} --seed S --beam-skip B`, local "
@@ -202,6 +266,12 @@ def run() -> str:
         "of proportional set sizes of all the run's processes (sampled every "
         f"{MEMORY_POLL_SECONDS} s). Accuracy on the 92 Kümmerle relations and ATE against "
         "intel-reference.txt (GMapping: 0.027-0.033 m, 0.50-0.58 deg, ATE 0.07-0.11 m with 30 "
-        f"particles; 50 s / 167 s). Targets: {TARGETS}.\n\n"
-        f"{table}\n\n{seed_spread(ates_30)} See docs/slam.md for where the time goes."
+        f"particles). Targets: {TARGETS}.\n\n"
+        f"{table}\n\n{seed_spread(ates_30)} See docs/slam.md for where the time goes.\n\n"
+        "Speed against GMapping, side by side: the baseline's `gmapping_carmen` (single-threaded, "
+        f"every scan, {RESOLUTION} m, seed 0) run just before the project's seed-0 run with the "
+        "same particles, both measured the same way (wall, CPU of the process tree, peak total "
+        "PSS). Ratios are ours / GMapping's; wall ratios mean something only when the load at "
+        "both starts is below 2 (2 cores).\n\n"
+        f"{speed_table}"
     )
