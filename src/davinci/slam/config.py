@@ -72,7 +72,11 @@ class SlamConfig:
     scan_matching: bool = True
     linear_step: float = 0.05
     angular_step: float = 0.05
-    refinements: int = 5
+    refinements: int = 3
+    """Step halvings of the hill climb (GMapping's iterations: 5). The last steps are then 6 mm
+    and 0.36 deg, an eighth of a 5 cm cell: Intel seeds 0-5 keep 0.019-0.025 m, 0.39-0.45 deg,
+    ATE 0.060-0.084 m with 27 % fewer scores per climb (5 halvings: 0.020-0.022 m, 0.38-0.46
+    deg, 0.060-0.096 m; 2: 0.53-0.56 deg; docs/slam.md)."""
     kernel_size: int = 1
     match_sigma: float = 0.005
     """m^2 in the matcher's exp(-d^2 / sigma) per beam. GMapping's 0.05 m^2 is nearly flat over a
