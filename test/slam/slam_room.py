@@ -43,12 +43,12 @@ def scan_into(
     clears up to ``no_return_range`` (default: the cap) and stops before a cell of log-odds
     ``obstacle`` or more (default: one hit's)."""
     poses = np.tile(np.asarray(pose, dtype=np.float64), (len(maps), 1))
-    copies = maps.spare_tiles(np.full(len(maps), maps.tables[0].size))
+    maps.reserve(len(maps) * maps.tables[0].size)
     integrate_scans(
         maps.tables,
         maps.tiles,
         maps.references,
-        copies,
+        maps.pool,
         np.array(geometry.to_list()),
         poses,
         np.asarray(ranges, dtype=np.float64),
@@ -62,7 +62,6 @@ def scan_into(
         limit,
         ray_buffer(cap, geometry.resolution),
     )
-    maps.settle(copies)
 
 
 def room_map() -> tuple[ParticleMaps, GridGeometry]:

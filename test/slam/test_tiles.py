@@ -49,12 +49,12 @@ def test_copies_share_every_tile_until_one_of_them_writes():
 def test_tiles_of_replaced_maps_are_freed_and_reused():
     maps = mapped(2)
     scan_into(maps, GEOMETRY, POSE, room_ranges(POSE), ANGLES)  # both write: particle 1 its own
-    two_maps, high_water = maps.tiles_in_use, maps.pool[HIGH_WATER]
+    two_maps = maps.tiles_in_use
     for _ in range(20):
         maps.copy_particle(0, 1)
         scan_into(maps, GEOMETRY, POSE, room_ranges(POSE), ANGLES)
         assert maps.tiles_in_use == two_maps
-    assert maps.pool[HIGH_WATER] == high_water  # freed tiles are reused: no creeping up
+    assert maps.pool[1] <= two_maps + 1  # the high-water mark did not creep up
 
 
 def test_records_carry_only_the_tiles_their_particles_use():
@@ -87,32 +87,11 @@ def test_a_full_pool_grows_and_keeps_its_tiles():
     np.testing.assert_array_equal(maps.dense(0, GEOMETRY), before)
 
 
-def test_a_map_out_of_spare_tiles_refuses_a_copy_instead_of_writing_past_them():
+def test_a_pool_at_capacity_refuses_a_copy_instead_of_writing_past_its_end():
     maps = mapped(2)
-    copies = maps.spare_tiles(np.array([0, 1]))
-    own_tile(maps.tables[1], 0, 0, maps.tiles, maps.references, copies[1])
-    with pytest.raises(IndexError, match="spare_tiles"):
-        own_tile(maps.tables[1], 0, 16, maps.tiles, maps.references, copies[1])
-    with pytest.raises(IndexError, match="spare_tiles"):
-        own_tile(maps.tables[0], 0, 0, maps.tiles, maps.references, copies[0])
-
-
-def test_shared_tiles_are_given_back_only_when_the_update_settles():
-    """Maps updated at once (on several threads) each copy a tile they share: the tile's
-    references drop, and it is freed, only at the settle."""
-    maps = mapped(3)
-    maps.copy_particle(0, 1)
-    maps.copy_particle(0, 2)
-    tile_row, tile_column = np.argwhere(maps.tables[0] != 0)[0]
-    shared, row, column = maps.tables[0, tile_row, tile_column], tile_row * 16, tile_column * 16
-    copies = maps.spare_tiles(np.array([1, 1, 1]))
-    for particle in range(3):
-        own_tile(maps.tables[particle], row, column, maps.tiles, maps.references, copies[particle])
-        assert maps.references[shared] == 3  # still shared: every map copies it
-    maps.settle(copies)
-    assert maps.references[shared] == 0
-    assert shared in maps.pool[2 : 2 + maps.pool[0]]  # back on the free stack
-    assert len(set(maps.tables[:, tile_row, tile_column])) == 3
+    maps.pool[HIGH_WATER] = len(maps.tiles)
+    with pytest.raises(IndexError, match="reserve"):
+        own_tile(maps.tables[1], 0, 0, maps.tiles, maps.references, maps.pool)
 
 
 def test_the_reservation_before_a_map_update_covers_every_tile_it_writes():
@@ -132,7 +111,7 @@ def test_the_reservation_before_a_map_update_covers_every_tile_it_writes():
         island_filter.update_maps(scan)
         written = island.maps.tiles_in_use - 1
         laser_poses, ends, _ = island_filter._traced_beams(scan)
-        assert written <= island_filter._tiles_in_reach(laser_poses, ends).sum()
+        assert written <= island_filter._tiles_in_reach(laser_poses, ends)
         no_returns += int((scan.ranges >= 80.0).sum())
     assert no_returns > 0
 

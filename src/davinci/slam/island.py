@@ -95,8 +95,8 @@ class IslandFilter:
         rng: np.random.Generator,
         threads: int = 1,
     ) -> None:
-        """``threads`` share the scan matching, weighing and map updates of the particles (numba
-        kernels that release the GIL); the result does not depend on how many there are."""
+        """``threads`` share the scan matching and weighing of the particles (numba kernels that
+        release the GIL); the result does not depend on how many there are."""
         if threads < 1:
             raise ValueError(f"threads must be >= 1, got {threads}")
         self.threads = threads
@@ -181,31 +181,28 @@ class IslandFilter:
         island.poses[accepted] = matched[accepted]
         island.poses[:, 2] = wrap_angle(island.poses[:, 2])
 
-    def _in_slices(self, run: Callable[[slice], object]) -> list:
-        """``run(particles)`` for ``threads`` contiguous slices of the particles, one a thread;
-        their outputs in the particles' order."""
-        count = len(self.island)
-        if self.threads == 1:
-            return [run(slice(0, count))]
-        bounds = np.linspace(0, count, self.threads + 1).astype(int)
-        pool = _thread_pool(self.threads)
-        runs = [
-            pool.submit(run, slice(start, stop))
-            for start, stop in itertools.pairwise(bounds)
-            if stop > start
-        ]
-        return [each.result() for each in runs]
-
     def _over_particles(self, kernel: Callable, *arguments: object):
         """``kernel(tables, tiles, lattice, poses, laser_offset, *arguments)`` for all particles,
         in ``threads`` runs over contiguous slices of them, with the outputs joined."""
         island = self.island
         tables, tiles, lattice = island.maps.tables, island.maps.tiles, self._lattice()
-        outputs = self._in_slices(
-            lambda part: kernel(
-                tables[part], tiles, lattice, island.poses[part], self.laser_offset, *arguments
+        if self.threads == 1:
+            return kernel(tables, tiles, lattice, island.poses, self.laser_offset, *arguments)
+        bounds = np.linspace(0, len(island), self.threads + 1).astype(int)
+        runs = [
+            _thread_pool(self.threads).submit(
+                kernel,
+                tables[start:stop],
+                tiles,
+                lattice,
+                island.poses[start:stop],
+                self.laser_offset,
+                *arguments,
             )
-        )
+            for start, stop in itertools.pairwise(bounds)
+            if stop > start
+        ]
+        outputs = [run.result() for run in runs]
         if isinstance(outputs[0], tuple):
             return tuple(np.concatenate(parts) for parts in zip(*outputs, strict=True))
         return np.concatenate(outputs)
@@ -263,33 +260,29 @@ class IslandFilter:
                 grown = island.geometry.grown_to_cover(endpoints)
                 island.maps.regrown(island.geometry, grown)
                 island.geometry = grown
-        maps, lattice = island.maps, self._lattice()
-        copies = maps.spare_tiles(self._tiles_in_reach(laser_poses, ends))
-        self._in_slices(
-            lambda part: integrate_scans(
-                maps.tables[part],
-                maps.tiles,
-                maps.references,
-                copies[part],
-                lattice,
-                laser_poses[part],
-                scan.ranges,
-                scan.angles,
-                self.max_range,
-                config.range_cap,
-                config.no_return_range,
-                self.obstacle,
-                self.hit,
-                self.miss,
-                self.limit,
-                ray_buffer(config.range_cap, config.resolution),
-            )
+        island.maps.reserve(self._tiles_in_reach(laser_poses, ends))
+        integrate_scans(
+            island.maps.tables,
+            island.maps.tiles,
+            island.maps.references,
+            island.maps.pool,
+            self._lattice(),
+            laser_poses,
+            scan.ranges,
+            scan.angles,
+            self.max_range,
+            config.range_cap,
+            config.no_return_range,
+            self.obstacle,
+            self.hit,
+            self.miss,
+            self.limit,
+            self.cells,
         )
-        maps.settle(copies)
 
-    def _tiles_in_reach(self, laser_poses: np.ndarray, ends: np.ndarray) -> np.ndarray:
-        """Bound on the tiles each particle's map update can write (K,): those in the box
-        around its traced beams ``ends`` (K, n, 2), one tile wider in case a beam's
+    def _tiles_in_reach(self, laser_poses: np.ndarray, ends: np.ndarray) -> int:
+        """Bound on the tiles the particles' map updates can write: for each particle, those in
+        the box around its traced beams ``ends`` (K, n, 2), one tile wider in case a beam's
         floating-point end falls into the next cell."""
         geometry = self.island.geometry
         points = np.concatenate([ends, laser_poses[:, None, :2]], axis=1)
@@ -297,7 +290,7 @@ class IslandFilter:
         rows, columns = table_shape(geometry)
         low = np.maximum(tiles.min(axis=1) - 1, 0)
         high = np.minimum(tiles.max(axis=1) + 1, [columns - 1, rows - 1])
-        return np.prod(np.maximum(high - low + 1, 0), axis=1)
+        return int(np.prod(np.maximum(high - low + 1, 0), axis=1).sum())
 
     def _resample_if_degenerate(self) -> None:
         island = self.island

@@ -53,7 +53,7 @@ def integrate_scan(
     table: np.ndarray,
     tiles: np.ndarray,
     references: np.ndarray,
-    copies: np.ndarray,
+    pool: np.ndarray,
     lattice: np.ndarray,
     laser_pose: np.ndarray,
     ranges: np.ndarray,
@@ -67,8 +67,7 @@ def integrate_scan(
     limit: int,
     cells: np.ndarray,
 ) -> None:
-    """Update one particle's map (tile ``table``, see davinci.slam.tiles) with one scan,
-    copying shared tiles into its spare ones (``copies``, tiles.own_tile).
+    """Update one particle's map (tile ``table``, see davinci.slam.tiles) with one scan.
 
     ``lattice`` is (origin x, origin y, resolution, width, height) of the grid.
     """
@@ -96,9 +95,7 @@ def integrate_scan(
                 break  # a known wall: a beam without a return clears nothing beyond it
             tile = cell // TILE_VALUES
             if references[tile] != 1:  # shared (or the unknown tile): copy on write
-                cell += (
-                    own_tile(table, row, column, tiles, references, copies) - tile
-                ) * TILE_VALUES
+                cell += (own_tile(table, row, column, tiles, references, pool) - tile) * TILE_VALUES
             if index < free_count:
                 _add_log_odds(values, cell, miss, limit)
             else:
@@ -111,12 +108,12 @@ def integrate_scan(
                 )
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True)
 def integrate_scans(
     tables: np.ndarray,
     tiles: np.ndarray,
     references: np.ndarray,
-    copies: np.ndarray,
+    pool: np.ndarray,
     lattice: np.ndarray,
     laser_poses: np.ndarray,
     ranges: np.ndarray,
@@ -132,16 +129,14 @@ def integrate_scans(
 ) -> None:
     """Update every particle's map (K tables) with the same scan seen from its own laser pose.
 
-    ``copies`` (K, ...) are the maps' spare tiles (ParticleMaps.spare_tiles, then settle).
-    Maps that share tiles can be updated on several threads at once (each a slice of the K):
-    until the settle no tile changes owner.
+    The pool must have room for the tiles this copies (ParticleMaps.reserve).
     """
     for particle in range(tables.shape[0]):
         integrate_scan(
             tables[particle],
             tiles,
             references,
-            copies[particle],
+            pool,
             lattice,
             laser_poses[particle],
             ranges,

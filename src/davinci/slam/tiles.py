@@ -68,71 +68,30 @@ def own_tile(
     column: int,
     tiles: np.ndarray,
     references: np.ndarray,
-    copies: np.ndarray,
+    pool: np.ndarray,
 ) -> int:
     """Give the map ``table`` its own copy of the shared tile holding cell (row, column) (copy
-    on write) in the next of its spare tiles; returns the copy's index.
-
-    ``copies`` (2, n + 1) is this map's part of :meth:`ParticleMaps.spare_tiles`: row 0 its
-    spare tiles, row 1 the tiles they replaced; ``copies[0, n]`` says how many are used,
-    ``copies[1, n]`` how many it has. The shared tile's
-    reference is given back only in :meth:`ParticleMaps.settle`, after every map of the scan:
-    until then no tile changes owner, so maps can be updated at once on several threads and
-    each decides "mine or shared" as it would alone.
+    on write); returns the copy's index.
 
     Kernels call it only when the tile's reference count is not 1, testing that inline: numba
     makes a call on every cell cost about ten times the cell update itself.
     """
-    last = copies.shape[1] - 1
-    used = copies[0, last]
-    if used >= copies[1, last]:  # numba does not check bounds: fail rather than corrupt
-        raise IndexError("no spare tile left: ParticleMaps.spare_tiles was given too few")
     tile_row, tile_column = row >> TILE_SHIFT, column >> TILE_SHIFT
-    shared, fresh = table[tile_row, tile_column], copies[0, used]
+    shared = table[tile_row, tile_column]
+    if pool[FREE_COUNT] > 0:
+        pool[FREE_COUNT] -= 1
+        fresh = pool[FREE_STACK + pool[FREE_COUNT]]
+    else:
+        fresh = pool[HIGH_WATER]
+        if fresh >= tiles.shape[0]:  # numba does not check bounds: fail rather than corrupt
+            raise IndexError("tile pool full: ParticleMaps.reserve was given too few tiles")
+        pool[HIGH_WATER] += 1
     tiles[fresh] = tiles[shared]
-    copies[1, used] = shared
-    copies[0, last] = used + 1
+    if shared != UNKNOWN:
+        references[shared] -= 1
     references[fresh] = 1
     table[tile_row, tile_column] = fresh
     return fresh
-
-
-@njit(cache=True)
-def _take_spares(pool: np.ndarray, capacity: int, count: int) -> np.ndarray:
-    """``count`` unused tiles: the free stack's, top down, then never-used ones."""
-    spares = np.empty(count, np.int64)
-    for index in range(count):
-        if pool[FREE_COUNT] > 0:
-            pool[FREE_COUNT] -= 1
-            spares[index] = pool[FREE_STACK + pool[FREE_COUNT]]
-        else:
-            if pool[HIGH_WATER] >= capacity:
-                raise IndexError("tile pool full: ParticleMaps.reserve was given too few tiles")
-            spares[index] = pool[HIGH_WATER]
-            pool[HIGH_WATER] += 1
-    return spares
-
-
-@njit(cache=True)
-def _free(tile: int, pool: np.ndarray) -> None:
-    pool[FREE_STACK + pool[FREE_COUNT]] = tile
-    pool[FREE_COUNT] += 1
-
-
-@njit(cache=True)
-def _settle(copies: np.ndarray, references: np.ndarray, pool: np.ndarray) -> None:
-    """Give back the references of the tiles the maps' copies replaced, then the unused spares."""
-    last = copies.shape[2] - 1
-    for part in copies:
-        used = part[0, last]
-        for index in range(used):
-            replaced = part[1, index]
-            if replaced != UNKNOWN:
-                references[replaced] -= 1
-                if references[replaced] == 0:
-                    _free(replaced, pool)
-        for index in range(part[1, last] - 1, used - 1, -1):
-            _free(part[0, index], pool)
 
 
 @njit(cache=True)
@@ -148,7 +107,8 @@ def _release(table: np.ndarray, references: np.ndarray, pool: np.ndarray) -> Non
         if tile != UNKNOWN:
             references[tile] -= 1
             if references[tile] == 0:
-                _free(tile, pool)
+                pool[FREE_STACK + pool[FREE_COUNT]] = tile
+                pool[FREE_COUNT] += 1
 
 
 @dataclass
@@ -212,25 +172,6 @@ class ParticleMaps:
         references[:capacity] = self.references
         pool[: len(self.pool)] = self.pool
         self.tiles, self.references, self.pool = pool_tiles, references, pool
-
-    def spare_tiles(self, counts: np.ndarray) -> np.ndarray:
-        """Spare tiles for a map update in which map k copies at most ``counts[k]`` tiles:
-        (K, 2, max count + 1) int64, one :func:`own_tile` ``copies`` per map, taken in map
-        order (so the tiles each map gets do not depend on how the maps are split between
-        threads). Give it back to :meth:`settle` when every map is updated."""
-        counts = np.asarray(counts, dtype=np.int64)
-        self.reserve(int(counts.sum()))
-        spares = _take_spares(self.pool, len(self.tiles), int(counts.sum()))
-        copies = np.zeros((len(counts), 2, int(counts.max(initial=0)) + 1), np.int64)
-        starts = np.concatenate([[0], np.cumsum(counts)])
-        for particle, (start, count) in enumerate(zip(starts, counts, strict=False)):
-            copies[particle, 0, :count] = spares[start : start + count]
-            copies[particle, 1, -1] = count
-        return copies
-
-    def settle(self, copies: np.ndarray) -> None:
-        """Close a map update begun with :meth:`spare_tiles`."""
-        _settle(copies, self.references, self.pool)
 
     def copy_particle(self, source: int, target: int) -> None:
         """Make ``target``'s map ``source``'s (shared until either writes)."""
