@@ -72,11 +72,10 @@ class SlamConfig:
     scan_matching: bool = True
     linear_step: float = 0.05
     angular_step: float = 0.05
-    refinements: int = 3
-    """Step halvings of the hill climb (GMapping's iterations: 5). The last steps are then 6 mm
-    and 0.36 deg, an eighth of a 5 cm cell: Intel seeds 0-5 keep 0.019-0.025 m, 0.39-0.45 deg,
-    ATE 0.060-0.084 m with 27 % fewer scores per climb (5 halvings: 0.020-0.022 m, 0.38-0.46
-    deg, 0.060-0.096 m; 2: 0.53-0.56 deg; docs/slam.md)."""
+    refinements: int = 5
+    """Step halvings of the hill climb (GMapping's iterations). Each of the last ones costs some
+    14 % of the matcher's scores, but 3 (last steps 6 mm, 0.36 deg) lost Intel seed 8 (ATE
+    0.133 m, seeds 0-7 0.057-0.084 m) and 2 the rotations (0.53-0.56 deg; docs/slam.md)."""
     kernel_size: int = 1
     match_sigma: float = 0.005
     """m^2 in the matcher's exp(-d^2 / sigma) per beam. GMapping's 0.05 m^2 is nearly flat over a
