@@ -11,19 +11,15 @@ import math
 
 import numpy as np
 import pytest
+from synthetic_maps import ANGLES, CORRIDOR_POSES, CORRIDOR_WALLS, corridor_scan, room_map
 from testpaths import FR079_LOG
 
 from davinci.io import Scan, ScanStream, open_scan_stream
-from davinci.maps import OccupancyMap
-from davinci.registration import SCAN_TUNING, GlobalMatcher, scan_points
+from davinci.registration import SCAN_TUNING, GlobalMatcher, Match, Refusal, scan_points
 from davinci.sim.raycast import cast_rays
 from davinci.sim.world import box
-from davinci.slam.config import SlamConfig
-from davinci.slam.grid import LOG_ODDS_SCALE
-from davinci.slam.known_poses import map_with_known_poses
 
 TOLERANCE_M, TOLERANCE_RAD = 0.10, math.radians(2.0)
-ANGLES = np.radians(np.arange(-90.0, 90.0, 1.0))
 
 
 def pose_error(found: np.ndarray, truth: np.ndarray) -> tuple[float, float]:
@@ -88,22 +84,6 @@ def test_too_few_or_structureless_points_are_refused(intel) -> None:
     assert matcher.match(ring) is None
 
 
-def room_map(walls: np.ndarray, poses: np.ndarray) -> tuple:
-    """A map of ``walls`` scanned by a perfect laser from ``poses``."""
-    ranges = cast_rays(poses, ANGLES, walls, 30.0)
-    stream = ScanStream(
-        "room",
-        80.0,
-        scans=[
-            Scan(float(k), np.where(np.isinf(r), 80.0, r), ANGLES, pose)
-            for k, (r, pose) in enumerate(zip(ranges, poses, strict=True))
-        ],
-    )
-    log_odds, grid = map_with_known_poses([(stream, poses)], SlamConfig(resolution=0.05))
-    origin = (grid.origin_x, grid.origin_y, 0.0)
-    return OccupancyMap.from_log_odds(log_odds / LOG_ODDS_SCALE, grid.resolution, origin), stream
-
-
 def test_a_symmetric_room_is_ambiguous_without_a_hint_and_found_with_one() -> None:
     walls = np.array(box(0.0, 0.0, 8.0, 5.0))
     poses = np.array([[2.0, 2.5, 0.0], [6.0, 2.5, math.pi], [4.0, 1.5, 1.0]])
@@ -141,6 +121,39 @@ def test_an_asymmetric_room_is_found_without_a_hint_also_on_a_rotated_grid() -> 
     assert match is not None
     distance, turn = pose_error(match.pose, np.array([*moved, truth[2] + yaw]))
     assert distance <= 0.05 and turn <= math.radians(1.0)
+
+
+def test_a_featureless_corridor_is_refused_with_its_uncertainty_along_the_corridor() -> None:
+    walls = CORRIDOR_WALLS
+    occupancy, _ = room_map(walls, CORRIDOR_POSES)
+    matcher = GlobalMatcher(occupancy, **SCAN_TUNING)
+    truth = np.array([20.0, 1.0, 0.05])
+    points = corridor_scan(walls, truth)
+    # Anywhere on the map: poses metres apart along the corridor fit as well.
+    anywhere = matcher.locate(points)
+    assert isinstance(anywhere, Refusal) and anywhere.reason.startswith("ambiguous"), anywhere
+    # Near a hint, no distinct rival: the covariance says the corridor's axis is unknown.
+    near = matcher.locate(points, hint=(truth + np.array([0.1, 0.05, 0.02]), 0.3, 0.2))
+    assert isinstance(near, Refusal) and "position standard deviation" in near.reason, near
+    sd, along = near.match.position_sd()
+    assert sd > 3 * SCAN_TUNING["max_position_sd"]
+    assert abs(along[0]) > 0.99  # along x, the corridor's axis
+    across = math.sqrt(near.match.covariance[1, 1])
+    assert across < 0.03 and near.match.heading_sd() < SCAN_TUNING["max_heading_sd"]
+    # The lenient default tuning (submaps) does not refuse, but still reports the doubt.
+    loose = GlobalMatcher(occupancy).match(points, hint=(truth, 0.3, 0.2))
+    assert loose is not None and loose.position_sd()[0] > across
+
+
+def test_a_corridor_with_a_cabinet_in_view_is_found_with_a_small_covariance() -> None:
+    walls = np.array([*CORRIDOR_WALLS, *box(23.0, 1.6, 23.5, 2.0)])
+    occupancy, _ = room_map(walls, CORRIDOR_POSES)
+    truth = np.array([20.0, 1.0, 0.05])
+    match = GlobalMatcher(occupancy, **SCAN_TUNING).locate(corridor_scan(walls, truth))
+    assert isinstance(match, Match), match
+    distance, turn = pose_error(match.pose, truth)
+    assert distance <= 0.05 and turn <= math.radians(1.0)
+    assert match.position_sd()[0] <= SCAN_TUNING["max_position_sd"]
 
 
 def test_scan_points_keep_returns_and_apply_the_laser_offset() -> None:

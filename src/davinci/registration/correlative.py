@@ -20,9 +20,12 @@ where the robot can stand (near known free space). The best leaf is then refined
 precision by hill climbing on the bilinearly interpolated field, and its covariance comes from
 the likelihood surface around it (Olson 2009, Sec. IV-C).
 
-A second, thresholded search outside a neighbourhood of the best leaf looks for a distinct peak
-nearly as good: if there is one, the scan does not say where the robot is, and the match is
-refused rather than guessed.
+A match is refused, with the reason, rather than guessed when the scan does not say where the
+robot is. Two tests cover the two scales of ambiguity: a second, thresholded search outside a
+neighbourhood of the best leaf looks for a distinct peak nearly as good (another room alike), and
+inside that neighbourhood the covariance shows a flat ridge (a corridor, a turn that fits nearly
+as well) once its lattice spans a good part of it (``covariance_steps``); a covariance larger
+than ``max_position_sd`` / ``max_heading_sd`` is refused, and the refusal carries the match.
 """
 
 from __future__ import annotations
@@ -32,7 +35,7 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 from numba import njit
-from scipy import ndimage
+from scipy import ndimage, stats
 
 from davinci.maps.occupancy_map import UNKNOWN, OccupancyMap
 from davinci.slam.raycast import beam_returns
@@ -64,6 +67,25 @@ class Match:
     """0..1: the mean smoothed likelihood of the points, about the fraction on map structure."""
     covariance: np.ndarray
     """(3, 3) of (x, y, theta) from the score surface around the optimum (m^2, rad^2)."""
+
+    def position_sd(self) -> tuple[float, np.ndarray]:
+        """(metres, (2,) unit vector): the largest standard deviation of the position and the
+        direction it lies along (along the corridor, when the scan sees one)."""
+        variances, axes = np.linalg.eigh(self.covariance[:2, :2])
+        return math.sqrt(max(float(variances[-1]), 0.0)), axes[:, -1]
+
+    def heading_sd(self) -> float:
+        """Radians."""
+        return math.sqrt(max(float(self.covariance[2, 2]), 0.0))
+
+
+@dataclass(frozen=True)
+class Refusal:
+    """Why a scan was not placed on the map."""
+
+    reason: str
+    match: Match | None = None
+    """The best pose when it was found but is too uncertain (its covariance too large)."""
 
 
 @dataclass(frozen=True)
@@ -100,6 +122,16 @@ class MatcherTuning:
     seen from that origin (one scan, see SCAN_TUNING); 1: no check (a submap of several scans)."""
     see_through_margin: float = 0.2
     """Metres before a point where a wall is its own (not crossed)."""
+    covariance_step: float = 0.5
+    """Map cells between the covariance lattice's positions; its headings are the same fraction
+    of the leaf heading step (whose turn moves a typical point half a search cell)."""
+    covariance_steps: int = 3
+    """Lattice steps each side of the optimum, on each of x, y and theta: 3 half-cell steps see
+    the peak's own width (enough to weigh a match); more see a ridge along which it is unsure."""
+    max_position_sd: float = math.inf
+    """Metres: refuse a match whose position's largest standard deviation is above this."""
+    max_heading_sd: float = math.inf
+    """Radians: refuse a match whose heading's standard deviation is above this."""
 
     def __post_init__(self) -> None:
         for name in ("sigma", "search_resolution", "distinct_distance", "distinct_angle"):
@@ -115,6 +147,10 @@ class MatcherTuning:
             raise ValueError(f"search_min_score must lie in [0, 1], got {self.search_min_score}")
         if self.max_nodes < 1:
             raise ValueError(f"max_nodes must be >= 1, got {self.max_nodes}")
+        if not (self.covariance_step > 0 and self.covariance_steps >= 1):
+            raise ValueError("covariance_step must be > 0 and covariance_steps >= 1")
+        if not (self.max_position_sd > 0 and self.max_heading_sd > 0):
+            raise ValueError("max_position_sd and max_heading_sd must be > 0")
         if self.min_points < 1:
             raise ValueError(f"min_points must be >= 1, got {self.min_points}")
 
@@ -159,12 +195,25 @@ def block_any(mask: np.ndarray, factor: int) -> np.ndarray:
     return padded.reshape(height // factor, factor, width // factor, factor).any(axis=(1, 3))
 
 
-SCAN_TUNING = {"search_min_score": 0.8, "max_nodes": 2_000_000, "max_see_through": 0.3}
+SCAN_TOLERANCE = (0.10, math.radians(2.0))
+"""Metres, radians: how close to the truth localization promises a pose to be (issue 12)."""
+SCAN_TUNING = {
+    "search_min_score": 0.8,
+    "max_nodes": 2_000_000,
+    "max_see_through": 0.3,
+    "covariance_step": 1.0,
+    "covariance_steps": 8,
+    "max_position_sd": SCAN_TOLERANCE[0] / math.sqrt(stats.chi2.ppf(0.95, 2)),
+    "max_heading_sd": SCAN_TOLERANCE[1] / stats.norm.ppf(0.975),
+}
 """Tuning for one laser scan, as localization uses it. Intel's right matches score 0.84-0.99 on
 the search lattice (so 0.8 cuts the search of a scan that fits nowhere: Freiburg 079 scans on
 Intel from 2.5-28 s to 0.4-1.3 s, within the budget of about a second), and their beams cross
 walls for at most 25 % of them (glass, clutter, moved furniture), those of Freiburg scans placed
-on Intel for more than 35 %."""
+on Intel for more than 35 %. The covariance's lattice spans +-0.4 m (at 0.05 m cells) and +-8
+leaf heading steps (about +-6 degrees), and a match is refused unless its 95 % confidence region
+lies within SCAN_TOLERANCE: the position's ellipse (chi-square, 2 degrees of freedom) and the
+heading's interval (1 degree of freedom)."""
 
 
 class GlobalMatcher:
@@ -222,9 +271,19 @@ class GlobalMatcher:
         hint: tuple[np.ndarray, float, float] | None = None,
         min_score: float = 0.6,
     ) -> Match | None:
-        """The pose of the points' frame in the map, or None if no pose scores ``min_score`` or
-        the best is ambiguous (a distinct pose nearly as good) or, past max_see_through, its beams
-        cross walls.
+        """The pose of the points' frame in the map, or None where ``locate`` refuses."""
+        found = self.locate(points, hint, min_score)
+        return found if isinstance(found, Match) else None
+
+    def locate(
+        self,
+        points: np.ndarray,
+        hint: tuple[np.ndarray, float, float] | None = None,
+        min_score: float = 0.6,
+    ) -> Match | Refusal:
+        """The pose of the points' frame in the map, or a Refusal saying why not: no pose scores
+        ``min_score``, the best is ambiguous (a distinct pose nearly as good, or a covariance
+        above max_position_sd / max_heading_sd) or, past max_see_through, its beams cross walls.
 
         ``points``: (N, 2) in the robot's frame. ``hint``: (pose (3,), linear window m, angular
         window rad): search only within those of the pose; None: the whole map, every heading.
@@ -237,13 +296,18 @@ class GlobalMatcher:
         norms = np.hypot(points[:, 0], points[:, 1])
         points = points[norms <= self.max_range]
         if len(points) < self.tuning.min_points:
-            return None
+            return Refusal(
+                f"{len(points)} returns within {self.max_range:g} m, "
+                f"fewer than the {self.tuning.min_points} needed"
+            )
         space = self._search_space(points, hint)
         least = max(min_score, self.tuning.search_min_score)
         need = max(1, math.ceil(least * FULL * len(space.px)))
         best, leaf = _branch_and_bound(*self._kernel_args(space), need, _NO_EXCLUSION)
-        if best < 0:  # none, or the budget ran out
-            return None
+        if best == OUT_OF_BUDGET:
+            return Refusal(f"the search bounded {self.tuning.max_nodes} poses without an answer")
+        if best == NOT_FOUND:
+            return Refusal(f"no pose puts {least:.0%} of the returns on the map's walls")
         exclusion = np.array(
             [
                 *leaf,
@@ -254,9 +318,16 @@ class GlobalMatcher:
             dtype=np.int64,
         )
         rival_need = max(need, math.ceil(self.tuning.ambiguity_ratio * best))
-        rival, _ = _branch_and_bound(*self._kernel_args(space), rival_need, exclusion)
-        if rival != NOT_FOUND:  # a rival, or the budget ran out before one could be ruled out
-            return None
+        rival, rival_leaf = _branch_and_bound(*self._kernel_args(space), rival_need, exclusion)
+        if rival == OUT_OF_BUDGET:
+            return Refusal("the search ran out of budget before it could rule out a rival pose")
+        if rival != NOT_FOUND:
+            apart = math.hypot(*(rival_leaf[:2] - leaf[:2])) * self.search_resolution
+            turn = _heading_gap(rival_leaf[2], leaf[2], space.n_theta, space.circular)
+            return Refusal(
+                f"ambiguous: a pose {apart:.1f} m and {math.degrees(turn * space.dtheta):.0f} deg "
+                f"away fits {rival / best:.0%} as well (several places alike)"
+            )
         # The leaf's pose in map cells (the search cell's centre), refined on the map's field.
         fine = points / self.map.resolution
         px, py = np.ascontiguousarray(fine[:, 0]), np.ascontiguousarray(fine[:, 1])
@@ -270,12 +341,42 @@ class GlobalMatcher:
         grid_pose = _refine(self.field, px, py, grid_pose, 0.5 * self.factor, space.dtheta)
         score = _mean_field(self.field, px, py, grid_pose)
         if score < min_score:
-            return None
+            return Refusal(f"the best pose scores {score:.2f}, below {min_score:.2f}")
         margin = self.tuning.see_through_margin / self.map.resolution
-        if _see_through(self.occupied, px, py, grid_pose, margin) > self.tuning.max_see_through:
-            return None
-        covariance = _surface_covariance(self.field, px, py, grid_pose, space.dtheta)
-        return Match(self._map_pose(grid_pose), score, self._map_covariance(covariance))
+        crossing = _see_through(self.occupied, px, py, grid_pose, margin)
+        if crossing > self.tuning.max_see_through:
+            return Refusal(
+                f"at the best pose {crossing:.0%} of the beams cross walls "
+                f"(more than {self.tuning.max_see_through:.0%}): not this building or place"
+            )
+        step = self.tuning.covariance_step
+        covariance = _surface_covariance(
+            self.field,
+            px,
+            py,
+            grid_pose,
+            np.array([step, step, step * space.dtheta]),
+            self.tuning.covariance_steps,
+        )
+        match = Match(self._map_pose(grid_pose), score, self._map_covariance(covariance))
+        return self._judged(match)
+
+    def _judged(self, match: Match) -> Match | Refusal:
+        """The match, or its Refusal when its covariance is above the tuning's limits."""
+        position_sd, along = match.position_sd()
+        if position_sd > self.tuning.max_position_sd:
+            return Refusal(
+                f"ambiguous: position standard deviation {position_sd:.3f} m along "
+                f"({along[0]:.2f}, {along[1]:.2f}), above {self.tuning.max_position_sd:.3f} m",
+                match,
+            )
+        if match.heading_sd() > self.tuning.max_heading_sd:
+            return Refusal(
+                f"ambiguous: heading standard deviation {math.degrees(match.heading_sd()):.2f} "
+                f"deg, above {math.degrees(self.tuning.max_heading_sd):.2f} deg",
+                match,
+            )
+        return match
 
     # ---- frames: the search runs in the grid's frame, in search cells ---------------------------
 
@@ -663,18 +764,19 @@ def _refine(field, px, py, pose, step, dtheta):
 
 
 @njit(cache=True)
-def _surface_covariance(field, px, py, pose, dtheta):
-    """Covariance of the pose (grid frame: cells, rad) from the likelihood on a 7 x 7 x 7 lattice
-    around it (Olson 2009, eq. 15-17): each pose weighted by prod(z_hit L + z_random) over the
-    points (Table 6.3), normalised by the best; a lattice step's quantisation variance added."""
-    steps = np.array([0.5, 0.5, dtheta / 2.0])
-    samples = np.empty((343, 3))
-    log_weights = np.empty(343)
+def _surface_covariance(field, px, py, pose, steps, reach):
+    """Covariance of the pose (grid frame: cells, rad) from the likelihood on a lattice of
+    ``2 reach + 1`` poses along each of x, y, theta, ``steps`` (3,) apart, around it (Olson 2009,
+    eq. 15-17): each pose weighted by prod(z_hit L + z_random) over the points (Table 6.3),
+    normalised by the best; a lattice step's quantisation variance added."""
+    size = (2 * reach + 1) ** 3
+    samples = np.empty((size, 3))
+    log_weights = np.empty(size)
     trial = np.empty(3)
     k = 0
-    for i in range(-3, 4):
-        for j in range(-3, 4):
-            for m in range(-3, 4):
+    for i in range(-reach, reach + 1):
+        for j in range(-reach, reach + 1):
+            for m in range(-reach, reach + 1):
                 trial[0] = pose[0] + i * steps[0]
                 trial[1] = pose[1] + j * steps[1]
                 trial[2] = pose[2] + m * steps[2]
