@@ -22,10 +22,12 @@ from geometry_msgs.msg import Pose2D
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import LaserScan
 from std_msgs.msg import Header
+from synthetic_maps import ANGLES, CORRIDOR_POSES, CORRIDOR_WALLS, corridor_ranges, room_map
 from testpaths import FR079_LOG
 from tf2_msgs.msg import TFMessage
 
 from davinci.io import open_scan_stream
+from davinci.maps import write_map_server
 from davinci.ros.convert import pose_from_xy_yaw, ros_time, yaw_of
 from davinci.ros.launch import ServerLaunch
 from davinci.server.maps import MapRegistry
@@ -54,9 +56,14 @@ def pose_error(pose, truth) -> tuple[float, float]:
 
 @pytest.fixture(scope="module")
 def intel_server(ros_test_node, intel_reference_map, tmp_path_factory):
-    """server.launch with the Intel reference map published as map ``intel`` version 1."""
+    """server.launch with the Intel reference map published as map ``intel`` version 1, and a
+    featureless corridor (test/synthetic_maps.py) as map ``corridor``."""
     state = tmp_path_factory.mktemp("localize-state")
-    MapRegistry(state / "maps").publish("intel", intel_reference_map.directory, "test", ["robot1"])
+    registry = MapRegistry(state / "maps")
+    registry.publish("intel", intel_reference_map.directory, "test", ["robot1"])
+    corridor = tmp_path_factory.mktemp("corridor-map")
+    write_map_server(corridor, room_map(CORRIDOR_WALLS, CORRIDOR_POSES)[0])
+    registry.publish("corridor", corridor, "test", ["robot1"])
     server = ServerLaunch(
         {"state_dir": state, "robots": "robot1", "default_map": "intel"}, state / "launch.log"
     )
@@ -127,6 +134,39 @@ def test_bad_requests_get_a_reason_and_the_server_keeps_serving(intel_server, in
     answer = localize(scan=laser_scan(freiburg[1200], freiburg.max_range))
     assert not answer.success and answer.message.startswith("not localized"), answer.message
     assert localize(scan=message).success
+
+
+def test_an_ambiguous_scan_is_refused_and_its_uncertainty_reported(intel_server):
+    truth = np.array([20.0, 1.0, 0.05])
+    reach = 8.0  # the corridor's ends are out of sight
+    ranges = np.minimum(corridor_ranges(CORRIDOR_WALLS, truth, reach), reach)
+    scan = LaserScan(
+        header=Header(stamp=rospy.Time(5), frame_id="laser"),
+        angle_min=float(ANGLES[0]),
+        angle_max=float(ANGLES[-1]),
+        angle_increment=float(ANGLES[1] - ANGLES[0]),
+        range_max=reach,
+        ranges=ranges.tolist(),
+    )
+    anywhere = localize(scan=scan, map="corridor")
+    assert not anywhere.success and anywhere.message.startswith("not localized")
+    assert "ambiguous" in anywhere.message, anywhere.message
+    near = localize(
+        scan=scan,
+        map="corridor",
+        use_hint=True,
+        hint=Pose2D(20.1, 1.05, 0.07),
+        linear_window=0.3,
+        angular_window=0.2,
+    )
+    assert not near.success and "position standard deviation" in near.message, near.message
+    # The pose it would have given, with a covariance long along the corridor (x), thin across.
+    covariance = np.array(near.pose.pose.covariance).reshape(6, 6)
+    assert math.sqrt(covariance[0, 0]) > 0.1 and math.sqrt(covariance[1, 1]) < 0.03
+    assert math.sqrt(covariance[5, 5]) < math.radians(1.0)
+    position = near.pose.pose.pose.position
+    assert abs(position.y - truth[1]) < 0.05 and abs(position.x - truth[0]) < 0.5
+    assert near.pose.header.frame_id == "map" and 0.6 <= near.score <= 1.0
 
 
 class FakeRobot:

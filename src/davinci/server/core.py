@@ -29,7 +29,7 @@ from davinci.io.trajectory import read_trajectory
 from davinci.io.validity import check_usable
 from davinci.maps import OccupancyMap
 from davinci.names import validate_name
-from davinci.registration import Match
+from davinci.registration import Match, Refusal
 from davinci.server.jobs import Job, JobQueue
 from davinci.server.limits import (
     LimitExceeded,
@@ -257,9 +257,9 @@ class DavinciServer:
         max_range: float,
         laser_offset: tuple[float, float, float] = (0.0, 0.0, 0.0),
         hint: Hint | None = None,
-    ) -> tuple[MapVersion, Match | None]:
+    ) -> tuple[MapVersion, Match | Refusal]:
         """Where a scan fits map ``map_ref`` (NAME or NAME@VERSION; empty: the default map):
-        the version matched and the match, None when the scan does not say where it is."""
+        the version matched and the match, or a Refusal when the scan does not say where it is."""
         version = self.version_of(map_ref)
         try:
             match = self.localizer.localize(version, ranges, angles, max_range, laser_offset, hint)

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from davinci.registration import SCAN_TUNING, GlobalMatcher, Match, scan_points
+from davinci.registration import SCAN_TUNING, GlobalMatcher, Match, Refusal, scan_points
 from davinci.server.maps import MapRegistry, MapVersion
 
 MAX_BEAMS = 8192
@@ -77,10 +77,10 @@ class Localizer:
         max_range: float,
         laser_offset: tuple[float, float, float] = (0.0, 0.0, 0.0),
         hint: Hint | None = None,
-    ) -> Match | None:
+    ) -> Match | Refusal:
         """The pose of the robot's base on ``version`` from one scan (ranges at ``angles`` in
-        the laser frame, readings >= ``max_range`` without a return), or None if the scan does
-        not say where it is. LocalizationError for a request out of bounds."""
+        the laser frame, readings >= ``max_range`` without a return), or a Refusal saying why
+        the scan does not say where it is. LocalizationError for a request out of bounds."""
         ranges = np.asarray(ranges, dtype=np.float64)
         angles = np.asarray(angles, dtype=np.float64)
         if not 0 < len(ranges) <= MAX_BEAMS:
@@ -96,7 +96,7 @@ class Localizer:
         if hint is not None:
             linear, angular = hint.windows()
             search = (np.array([hint.x, hint.y, hint.theta]), linear, angular)
-        return self.matcher(version).match(points, search, min_score=self.min_score)
+        return self.matcher(version).locate(points, search, min_score=self.min_score)
 
     def matcher(self, version: MapVersion) -> GlobalMatcher:
         key = (version.name, version.version)

@@ -27,6 +27,7 @@ from nav_msgs.msg import MapMetaData, OccupancyGrid
 from nav_msgs.srv import GetMap, GetMapResponse
 
 from davinci.msg import JobStatus, MapInfo
+from davinci.registration import Refusal
 from davinci.ros.convert import (
     bag_info_message,
     job_status_message,
@@ -193,15 +194,20 @@ class ServerNode:
             request.map, ranges, angles, scan.range_max, (offset.x, offset.y, offset.theta), hint
         )
         where = f"map {version.name} version {version.version}"
-        if match is None:
-            searched = "near the hint" if hint else "anywhere on it"
-            return LocalizeResponse(
+        if isinstance(match, Refusal):
+            searched = "near the hint" if hint else "anywhere"
+            response = LocalizeResponse(
                 success=False,
-                message=f"{NOT_LOCALIZED}: no pose {searched} fits the scan on {where} "
-                "(too few returns on its walls, several places alike, or beams through walls)",
+                message=f"{NOT_LOCALIZED} on {where} (searched {searched}): {match.reason}",
                 map_name=version.name,
                 map_version=version.version,
             )
+            if match.match is not None:  # the best pose, too uncertain: the caller may judge
+                response.pose = pose_with_covariance(
+                    match.match.pose, match.match.covariance, scan.header.stamp
+                )
+                response.score = match.match.score
+            return response
         x, y, theta = match.pose
         return LocalizeResponse(
             success=True,
