@@ -27,11 +27,13 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+from PIL import Image, ImageDraw
 from tqdm import tqdm
 
 from davinci.io import ScanStream, open_scan_stream
 from davinci.io.trajectory import read_trajectory
 from davinci.maps import OccupancyMap
+from davinci.maps.render import map_image
 from davinci.registration import SCAN_TOLERANCE, SCAN_TUNING, GlobalMatcher, Match, scan_points
 from davinci.sim.simulate import simulate
 from davinci.slam.config import SlamConfig
@@ -55,6 +57,9 @@ NEIGHBOUR_WINDOW = (0.3, 0.2)
 """Metres, radians around the reference pose where the neighbours' map is searched."""
 HINT_OFFSET, HINT_WINDOW = np.array([0.2, -0.2, 0.1]), (0.5, 0.3)
 FOREIGN_SCANS = 12
+FIGURES = Path(__file__).resolve().parents[3] / "docs" / "figures"
+FIGURE_REACH, FIGURE_SCALE = 5.0, 3
+"""Metres around the scan and pixels per cell of the pictures of uncertain matches."""
 
 
 def map_of(stream: ScanStream, poses: np.ndarray, resolution: float = 0.05) -> OccupancyMap:
@@ -132,6 +137,9 @@ class Tally:
     wrong: list[str] = field(default_factory=list)
     position_sd: list[float] = field(default_factory=list)
     heading_sd: list[float] = field(default_factory=list)
+    uncertain: list[tuple[int, np.ndarray, Match]] = field(default_factory=list)
+    """Refused for their covariance: (scan index, its points, the match refused)."""
+    figures: list[Path] = field(default_factory=list)
 
     @property
     def total(self) -> int:
@@ -174,6 +182,8 @@ def localize_all(
                 )
         else:
             tally.refused += 1
+            if answer.match is not None:
+                tally.uncertain.append((int(index), points, answer.match))
             if answer.match is not None and any(
                 within_tolerance(answer.match.pose, truth) for truth in truths[k]
             ):
@@ -188,13 +198,14 @@ def intel_tallies() -> list[Tally]:
     stream = open_scan_stream(INTEL_LOG)
     reference = read_trajectory(INTEL_REFERENCE)[:, 1:]
     return [
-        reference_tally(f"Intel, held out at {phase} mod 10", stream, reference, phase)
+        reference_tally(f"Intel, held out at {phase} mod 10", "intel", stream, reference, phase)
         for phase in INTEL_PHASES
     ]
 
 
 def reference_tally(
     name: str,
+    slug: str,
     stream: ScanStream,
     reference: np.ndarray,
     phase: int,
@@ -215,14 +226,25 @@ def reference_tally(
             distance, turn = pose_error(fit, reference[index])
             tally.disputed.append(f"{index} ({distance:.3f} m, {math.degrees(turn):.1f} deg)")
             truths[-1].append(fit)
-    return localize_all(tally, matcher, stream, queries, truths, every_beam)
+    localize_all(tally, matcher, stream, queries, truths, every_beam)
+    FIGURES.mkdir(parents=True, exist_ok=True)
+    for index, points, match in tally.uncertain:
+        path = FIGURES / f"localize-uncertain-{slug}-{index}.png"
+        tally.figures.append(render_uncertain(path, occupancy, points, reference[index], match))
+    return tally
 
 
 def fr079_tally() -> Tally:
     stream = open_scan_stream(FR079_LOG)
     poses = np.array([scan.odom_pose for scan in stream])  # the corrected log's poses
     return reference_tally(
-        "Freiburg 079, every other beam", stream, poses, HELD_OUT_AT, FR079_QUERIES_EVERY, 2
+        "Freiburg 079, every other beam",
+        "fr079",
+        stream,
+        poses,
+        HELD_OUT_AT,
+        FR079_QUERIES_EVERY,
+        2,
     )
 
 
@@ -233,6 +255,41 @@ def simulated_tally(world: str) -> Tally:
     matcher = GlobalMatcher(occupancy, **SCAN_TUNING)
     tally = Tally(f"simulated {world} (seed {SIM_SEED})", (occupancy.width, occupancy.height))
     return localize_all(tally, matcher, run.stream, queries, [[truth[i]] for i in queries])
+
+
+def render_uncertain(
+    path: Path, occupancy: OccupancyMap, points: np.ndarray, truth: np.ndarray, match: Match
+) -> Path:
+    """A PNG of the map around a scan refused for its covariance: its points at the true pose
+    (blue) and at the refused match (red), each pose a dot with a stroke along its heading."""
+    image = map_image(occupancy).convert("RGB")
+    reach = round(FIGURE_REACH / occupancy.resolution)
+    column, row = occupancy.world_to_grid(truth[None, :2])[0]
+    top = occupancy.height - row
+    image = image.crop((column - reach, top - reach, column + reach, top + reach))
+    image = image.resize((2 * reach * FIGURE_SCALE,) * 2, Image.NEAREST)
+    draw = ImageDraw.Draw(image)
+
+    def pixels(xy: np.ndarray) -> np.ndarray:
+        grid = occupancy.world_to_grid(xy)
+        return (
+            np.column_stack(
+                (grid[:, 0] - column + reach, occupancy.height - grid[:, 1] - top + reach)
+            )
+            * FIGURE_SCALE
+        )
+
+    for pose, colour in ((truth, (30, 90, 220)), (match.pose, (220, 30, 30))):
+        cos, sin = math.cos(pose[2]), math.sin(pose[2])
+        world = pose[:2] + points @ np.array([[cos, sin], [-sin, cos]])
+        for u, v in pixels(world):
+            draw.rectangle((u - 1, v - 1, u + 1, v + 1), fill=colour)
+        ends = pixels(np.array([pose[:2], pose[:2] + 0.5 * np.array([cos, sin])]))
+        draw.line([tuple(end) for end in ends], fill=colour, width=2)
+        u, v = ends[0]
+        draw.ellipse((u - 4, v - 4, u + 4, v + 4), fill=colour)
+    image.save(path, format="PNG")
+    return path
 
 
 def foreign_refusals(matcher: GlobalMatcher) -> tuple[int, int, list[float]]:
@@ -310,5 +367,13 @@ def run() -> str:
             "",
             f"Freiburg 079 scans on the Intel map refused: {foreign_refused} of {foreign} "
             f"(wall s {_percentiles(foreign_walls)}).",
+            "",
+            "Scans refused for their covariance, drawn on the map at their true pose (blue) and "
+            "at the refused match (red): "
+            + (
+                ", ".join(f"docs/figures/{path.name}" for t in tallies for path in t.figures)
+                or "none"
+            )
+            + ".",
         ]
     )
