@@ -72,12 +72,10 @@ class SlamConfig:
     scan_matching: bool = True
     linear_step: float = 0.05
     angular_step: float = 0.05
-    refinements: int = 4
-    """Step halvings of the hill climb (GMapping's iterations: 5). The fifth (steps of 1.6 mm,
-    a thirtieth of a 5 cm cell) took 13 % of the matcher's scores (95 -> 83 a climb) and bought
-    no accuracy: Intel seeds 0-9 with 4: 0.019-0.026 m, 0.39-0.48 deg, ATE 0.057-0.092 m (5:
-    0.020-0.022 m, 0.38-0.46 deg, 0.060-0.096 m). 3 lost seed 8 (ATE 0.133 m), 2 the rotations
-    (0.53-0.56 deg; docs/slam.md)."""
+    refinements: int = 5
+    """Step halvings of the hill climb (GMapping's iterations). Each of the last ones costs some
+    14 % of the matcher's scores, but 3 (last steps 6 mm, 0.36 deg) lost Intel seed 8 (ATE
+    0.133 m, seeds 0-7 0.057-0.084 m) and 2 the rotations (0.53-0.56 deg; docs/slam.md)."""
     kernel_size: int = 1
     match_sigma: float = 0.005
     """m^2 in the matcher's exp(-d^2 / sigma) per beam. GMapping's 0.05 m^2 is nearly flat over a
