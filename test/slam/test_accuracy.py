@@ -2,10 +2,9 @@
 
 Intel at 0.05 m (GMapping's resolution), 30 particles, rbpf, every scan: the Kümmerle relations
 and ATE against intel-reference.txt. Issue target: <= 0.035 m, <= 0.6 deg, ATE <= 0.12 m (GMapping
-0.027-0.033 m, 0.50-0.58 deg, ATE 0.07-0.11 m). Measured with the defaults (one island of 30,
-4 step halvings), seeds 0-3: 0.021-0.024 m, 0.40-0.45 deg, ATE 0.060-0.077 m; seeds 0-9
-0.019-0.026 m, 0.39-0.48 deg, ATE 0.057-0.092 m (with GMapping's 5 halvings, seeds 0-23:
-0.019-0.024 m, 0.38-0.46 deg, ATE 0.060-0.096 m; docs/slam.md).
+0.027-0.033 m, 0.50-0.58 deg, ATE 0.07-0.11 m). Measured with the defaults (one island of 30),
+seeds 0-3: 0.020-0.021 m, 0.38-0.44 deg, ATE 0.066-0.091 m; over seeds 0-23 0.019-0.024 m,
+0.38-0.46 deg, ATE 0.060-0.096 m (docs/slam.md).
 
 Simulator: each world's loop with strong odometry drift (10-18 m at the end), ATE against the
 simulator's ground truth at 0.05 m: corridor loop 0.027 m, office 0.064 m, warehouse 0.023 m

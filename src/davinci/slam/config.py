@@ -74,8 +74,9 @@ class SlamConfig:
     angular_step: float = 0.05
     refinements: int = 5
     """Step halvings of the hill climb (GMapping's iterations). Each of the last ones costs some
-    14 % of the matcher's scores, but 3 (last steps 6 mm, 0.36 deg) lost Intel seed 8 (ATE
-    0.133 m, seeds 0-7 0.057-0.084 m) and 2 the rotations (0.53-0.56 deg; docs/slam.md)."""
+    13 % of the matcher's scores, but fewer lost accuracy: 4 kept Intel's 30-particle seeds 0-9
+    (ATE 0.057-0.092 m) but took the 100-particle run to ATE 0.40 m (0.069 m with 5), 3 lost
+    seed 8 (ATE 0.133 m), 2 the rotations (0.53-0.56 deg; docs/slam.md)."""
     kernel_size: int = 1
     match_sigma: float = 0.005
     """m^2 in the matcher's exp(-d^2 / sigma) per beam. GMapping's 0.05 m^2 is nearly flat over a
