@@ -10,7 +10,7 @@ def test_without_noise_the_particle_moves_exactly_as_odometry_in_its_own_frame()
     # A particle at the origin facing +x sees the same motion expressed in its own frame.
     pose = np.array([[0.0, 0.0, 0.3]])
     moved = sample_motion_model_odometry(
-        previous, current, pose, (0, 0, 0, 0), np.random.default_rng(0)
+        odometry_deltas(previous, current), pose, (0, 0, 0, 0), np.random.default_rng(0)
     )
     np.testing.assert_allclose(moved[0], [0.5, 0.8, 1.1], atol=1e-12)
 
@@ -30,9 +30,7 @@ def test_translation_noise_has_the_variance_of_table_5_6():
     rng = np.random.default_rng(1)
     poses = np.zeros((20000, 3))
     # Straight 1 m: rot1 = rot2 = 0, so trans_hat ~ N(1, alpha3 * 1^2) and rot ~ N(0, alpha2).
-    moved = sample_motion_model_odometry(
-        np.zeros(3), np.array([1.0, 0.0, 0.0]), poses, (0.0, 0.0004, 0.01, 0.0), rng
-    )
+    moved = sample_motion_model_odometry((0.0, 1.0, 0.0), poses, (0.0, 0.0004, 0.01, 0.0), rng)
     travelled = np.hypot(moved[:, 0], moved[:, 1])
     assert abs(travelled.mean() - 1.0) < 0.003
     assert abs(travelled.std() - 0.1) < 0.003
@@ -41,7 +39,8 @@ def test_translation_noise_has_the_variance_of_table_5_6():
 
 
 def test_same_seed_same_samples():
-    args = (np.zeros(3), np.array([0.5, 0.1, 0.2]), np.zeros((5, 3)), (0.04, 0.01, 0.01, 0.04))
+    deltas = odometry_deltas(np.zeros(3), np.array([0.5, 0.1, 0.2]))
+    args = (deltas, np.zeros((5, 3)), (0.04, 0.01, 0.01, 0.04))
     first = sample_motion_model_odometry(*args, np.random.default_rng(7))
     second = sample_motion_model_odometry(*args, np.random.default_rng(7))
     np.testing.assert_array_equal(first, second)

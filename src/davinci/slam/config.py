@@ -52,6 +52,11 @@ class SlamConfig:
     optima: ATE over 24 seeds 0.045-0.128 m with GMapping's, 0.060-0.096 m with these
     (docs/slam.md). Calibrate them for another robot with ``--odometry-noise``."""
 
+    odometry_calibration: bool = True
+    """Learn the odometry's distance scale, turn scale and heading drift from the scan-matched
+    motion as the run goes and correct the odometry with them before the motion model samples
+    it (davinci.slam.odometry_calibration; rbpf mode with scan matching only)."""
+
     # Inverse range-sensor model (Table 9.2) in log-odds (stored in steps of 0.1, at most 12.7),
     # and the range used for mapping.
     log_odds_hit: float = 0.9

@@ -20,7 +20,8 @@ from davinci.slam.config import SlamConfig
 from davinci.slam.correlation import map_correlation
 from davinci.slam.grid import TILE, GridGeometry, to_fixed_log_odds
 from davinci.slam.likelihood_field import usable_beams
-from davinci.slam.motion import sample_motion_model_odometry, wrap_angle
+from davinci.slam.motion import odometry_deltas, sample_motion_model_odometry, wrap_angle
+from davinci.slam.odometry_calibration import OdometryCalibration, matched_increment
 from davinci.slam.occupancy import integrate_scans
 from davinci.slam.paths import ParticlePaths
 from davinci.slam.raycast import beam_endpoints, beam_returns, laser_poses_of, ray_buffer
@@ -65,6 +66,8 @@ class Island:
     trajectories: ParticlePaths
     """Each particle's path: its pose at every scan processed so far."""
     last_odom: np.ndarray | None = None
+    calibration: OdometryCalibration = field(default_factory=OdometryCalibration.uncalibrated)
+    """What the island has learnt of its robot's systematic odometry error."""
     neff_history: list[float] = field(default_factory=list)
     resample_count: int = 0
 
@@ -128,17 +131,43 @@ class IslandFilter:
         if island.geometry is None:
             self.start_maps(scan)
         else:
+            odometry = odometry_deltas(island.last_odom, scan.odom_pose)
+            applied = island.calibration.corrected(odometry) if self.calibrating else odometry
+            before = island.poses
             island.poses = sample_motion_model_odometry(
-                island.last_odom, scan.odom_pose, island.poses, self.config.alphas, self.rng
+                applied, island.poses, self.config.alphas, self.rng
             )
             log_likelihoods = self._propose_and_weigh(scan)
             island.log_weights += log_likelihoods
             island.accumulated += log_likelihoods
+            if self.calibrating:
+                self._calibrate(odometry, applied, before)
         island.last_odom = np.asarray(scan.odom_pose, dtype=np.float64)
         self.update_maps(scan)
         island.trajectories.append(island.poses)
         if self.config.mode == "rbpf":
             self._resample_if_degenerate()
+
+    @property
+    def calibrating(self) -> bool:
+        """Whether odometry is calibrated: it takes a scan matcher to tell the true motion."""
+        config = self.config
+        return config.odometry_calibration and config.mode == "rbpf" and config.scan_matching
+
+    def _calibrate(
+        self,
+        odometry: tuple[float, float, float],
+        applied: tuple[float, float, float],
+        before: np.ndarray,
+    ) -> None:
+        """Fold this step's matched motion, the particles' weighted mean, into the island's
+        odometry calibration (davinci.slam.odometry_calibration)."""
+        island = self.island
+        weights = normalized_weights(island.log_weights, self.weight_gain)
+        along, turn = matched_increment(before, island.poses, applied)
+        island.calibration.observe(
+            odometry, float(weights @ along), float(weights @ turn), self.config.alphas
+        )
 
     def start_maps(self, scan: Scan) -> None:
         """Lay the island's grid round its first scan (or ``config.size`` round its first pose)."""

@@ -10,11 +10,13 @@ Records (see :mod:`davinci.slam.records`):
 
 - ``map_task``: meta ``config, pass_index, island_index, window [start, stop), scan_count``;
   arrays, for passes after the first: ``poses (K,3) accumulated (K,) tables (K,rows,columns)
-  int32 tiles (N,16,16,4) int8 geometry (5,) trajectories (K,start,3) last_odom (3,)`` (the maps
-  as tile tables into the tiles they use, see davinci.slam.tiles).
-- ``island``: meta as the task plus ``resample_count, neff_history, filter_seconds,
-  seconds_per_scan`` (davinci.slam.scan_clock); arrays
-  ``poses log_weights accumulated geometry last_odom`` for all K particles, and ``tables``,
+  int32 tiles (N,16,16,4) int8 geometry (5,) trajectories (K,start,3) last_odom (3,) calibration (12,)`` (the
+  maps as tile tables into the tiles they use, see davinci.slam.tiles; the island's odometry
+  calibration, davinci.slam.odometry_calibration, which island i of the next pass continues).
+- ``island``: meta as the task plus ``resample_count, neff_history, odometry_calibration
+  [distance scale, turn scale, heading drift rad/m], filter_seconds, seconds_per_scan``
+  (davinci.slam.scan_clock); arrays
+  ``poses log_weights accumulated geometry last_odom calibration`` for all K particles, and ``tables``,
   ``tiles`` and ``trajectories`` for all of them if another pass follows, else only for the
   island's best.
 - ``reduction``: meta ``pass_index, final, best {island, particle, accumulated}, islands [stats]``;
@@ -38,6 +40,7 @@ from davinci.io import ScanStream
 from davinci.slam.config import SlamConfig
 from davinci.slam.grid import LOG_ODDS, GridGeometry
 from davinci.slam.island import Island, IslandFilter
+from davinci.slam.odometry_calibration import OdometryCalibration
 from davinci.slam.paths import ParticlePaths
 from davinci.slam.records import decode_record, encode_record
 from davinci.slam.resampling import low_variance_resample, normalized_weights
@@ -102,6 +105,7 @@ def _island_arrays(island: Island, keep: np.ndarray) -> dict[str, np.ndarray]:
         "accumulated": island.accumulated,
         "geometry": np.array(island.geometry.to_list()),
         "last_odom": island.last_odom,
+        "calibration": island.calibration.to_array(),
         "tables": tables,
         "tiles": tiles,
         "trajectories": island.trajectories.of(keep),
@@ -132,6 +136,7 @@ def run_map_task(
             geometry=GridGeometry.from_list(arrays["geometry"]),
             trajectories=ParticlePaths(arrays["trajectories"]),
             last_odom=arrays["last_odom"],
+            calibration=OdometryCalibration.from_array(arrays["calibration"]),
         )
     else:
         size = config.island_sizes()[island_index]
@@ -158,6 +163,7 @@ def run_map_task(
         kept=keep.tolist(),
         resample_count=island.resample_count,
         neff_history=island.neff_history,
+        odometry_calibration=island.calibration.estimate.tolist(),
         filter_seconds=time.perf_counter() - began,
         seconds_per_scan=clock.summary(),
     )
@@ -219,6 +225,7 @@ def _reseed(
                     "geometry": np.array(union.to_list()),
                     "trajectories": trajectories[mine],
                     "last_odom": islands[0][1]["last_odom"],
+                    "calibration": islands[island_index][1]["calibration"],
                 },
             )
         )
@@ -250,14 +257,15 @@ def rank_islands(records: list[bytes]) -> tuple[list[Summary], int, int]:
 
 
 def island_stats(summaries: list[Summary]) -> list[dict[str, Any]]:
-    """What the report shows of each island: particles, resamplings, N_eff, filter time and
-    seconds per scan at the start and the end."""
+    """What the report shows of each island: particles, resamplings, N_eff, the odometry
+    calibration learnt, filter time and seconds per scan at the start and the end."""
     return [
         {
             "island_index": meta["island_index"],
             "particles": len(arrays["accumulated"]),
             "resample_count": meta["resample_count"],
             "neff_history": meta["neff_history"],
+            "odometry_calibration": meta["odometry_calibration"],
             "filter_seconds": meta["filter_seconds"],
             "seconds_per_scan": meta["seconds_per_scan"],
         }

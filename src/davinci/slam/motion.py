@@ -33,18 +33,19 @@ def odometry_deltas(previous: np.ndarray, current: np.ndarray) -> tuple[float, f
 
 
 def sample_motion_model_odometry(
-    previous_odom: np.ndarray,
-    current_odom: np.ndarray,
+    deltas: tuple[float, float, float],
     poses: np.ndarray,
     alphas: tuple[float, float, float, float],
     rng: np.random.Generator,
 ) -> np.ndarray:
     """Sample x_t ~ p(x_t | u_t, x_{t-1}) for every particle (Probabilistic Robotics Table 5.6).
 
-    ``u_t`` is the odometry pair (previous_odom, current_odom); ``poses`` is (K, 3). ``alphas``
-    are the variance factors alpha1..alpha4 of the table: sample(b^2) draws from N(0, b^2).
+    ``u_t`` is given as its ``deltas`` (rot1, trans, rot2) of :func:`odometry_deltas` (lines
+    2-4), possibly corrected for the odometry's systematic error
+    (davinci.slam.odometry_calibration); ``poses`` is (K, 3). ``alphas`` are the variance
+    factors alpha1..alpha4 of the table: sample(b^2) draws from N(0, b^2).
     """
-    rot1, trans, rot2 = odometry_deltas(previous_odom, current_odom)
+    rot1, trans, rot2 = deltas
     a1, a2, a3, a4 = alphas
     count = len(poses)
     noise = rng.standard_normal((count, 3))
