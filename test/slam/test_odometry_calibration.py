@@ -3,9 +3,37 @@
 import numpy as np
 import pytest
 
-from davinci.slam.odometry_calibration import OdometryCalibration, matched_increment
+from davinci.backends import get_backend
+from davinci.eval import ate_rmse
+from davinci.pipeline.single import run_mapping
+from davinci.sim import simulate
+from davinci.sim.odometry import OdometryErrors
+from davinci.sim.world import World, box, make_world
+from davinci.slam.config import SlamConfig
+from davinci.slam.odometry_calibration import (
+    OdometryCalibration,
+    matched_evidence,
+    particle_increments,
+)
 
-ALPHAS = (0.01, 0.0025, 0.0025, 0.01)
+PARTICLES = 30
+
+
+def observe_match(calibration, reported, truth, rng, spread=0.002):
+    """Fold in a step whose particles the matcher all brought to ``truth`` (rot1, trans, rot2),
+    give or take ``spread``, from motion samples (1 cm, 0.01 rad) round the corrected
+    ``reported`` odometry."""
+    reported = tuple(reported)
+    rot1, trans, rot2 = calibration.corrected(reported)
+    sampled = (
+        trans + rng.normal(0.0, 0.01, PARTICLES),
+        rot1 + rot2 + rng.normal(0.0, 0.01, PARTICLES),
+    )
+    matched = (
+        truth[1] + rng.normal(0.0, spread, PARTICLES),
+        truth[0] + truth[2] + rng.normal(0.0, spread, PARTICLES),
+    )
+    calibration.observe(reported, sampled, matched)
 
 
 def drive(steps: int, rng: np.random.Generator) -> np.ndarray:
@@ -34,17 +62,19 @@ def test_recovers_a_known_scale_turn_scale_and_heading_drift(scale_error, turn_e
     odometry = as_odometry(true, scale_error, turn_error, drift)
     calibration = OdometryCalibration.uncalibrated()
     for truth, reported in zip(true, odometry, strict=True):
-        # The matcher's view of the step: the truth, give or take a few millimetres.
-        matched = truth + rng.normal(0.0, 0.003, 3)
-        calibration.observe(tuple(reported), matched[1], matched[0] + matched[2], ALPHAS)
+        observe_match(calibration, reported, truth, rng)
     scale, turn_scale, heading_drift = calibration.estimate
     assert scale == pytest.approx(1 / (1 + scale_error), abs=0.002)
     assert turn_scale == pytest.approx(1 / (1 + turn_error), abs=0.003)
     expected_drift = -drift / ((1 + turn_error) * (1 + scale_error))
     assert heading_drift == pytest.approx(expected_drift, abs=0.0005)
     # Corrected, a 10 m straight run is a 10 m run with the heading it really kept.
-    rot1, trans, rot2 = calibration.corrected((drift * 10.2 / 2, 10.0 * (1 + scale_error), 0.0))
+    reported = 10.0 * (1 + scale_error)
+    rot1, trans, rot2 = calibration.corrected(
+        (drift * reported / 2, reported, drift * reported / 2)
+    )
     assert trans == pytest.approx(10.0, abs=0.02)
+    assert rot1 + rot2 == pytest.approx(0.0, abs=0.005)
 
 
 def test_without_evidence_the_robot_counts_as_calibrated():
@@ -54,9 +84,9 @@ def test_without_evidence_the_robot_counts_as_calibrated():
 
 
 def test_a_turn_on_the_spot_says_nothing_about_the_distance_scale():
-    calibration = OdometryCalibration.uncalibrated()
+    calibration, rng = OdometryCalibration.uncalibrated(), np.random.default_rng(5)
     for _ in range(200):
-        calibration.observe((0.0, 0.0, 0.5), 0.003, 0.49, ALPHAS)
+        observe_match(calibration, (0.0, 0.0, 0.5), (0.0, 0.003, 0.49), rng)
     scale, turn_scale, _ = calibration.estimate
     assert scale == pytest.approx(1.0, abs=1e-3)
     assert turn_scale == pytest.approx(0.98, abs=2e-3)
@@ -64,19 +94,58 @@ def test_a_turn_on_the_spot_says_nothing_about_the_distance_scale():
 
 def test_the_state_round_trips_through_a_record_array():
     calibration = OdometryCalibration.uncalibrated()
-    calibration.observe((0.1, 0.3, 0.0), 0.31, 0.1, ALPHAS)
+    observe_match(calibration, (0.1, 0.3, 0.0), (0.1, 0.31, 0.0), np.random.default_rng(6))
     restored = OdometryCalibration.from_array(calibration.to_array())
     np.testing.assert_array_equal(restored.estimate, calibration.estimate)
     with pytest.raises(ValueError, match="12 values"):
         OdometryCalibration.from_array(np.zeros(3))
 
 
+def test_where_the_matcher_leaves_the_sampled_spread_it_says_nothing():
+    # A featureless corridor: the particles end where the motion model put them along it.
+    # The hill climber still shuffles them a little, independently of where they were sampled.
+    rng = np.random.default_rng(7)
+    sampled = 0.2 + rng.normal(0.0, 0.01, PARTICLES)
+    matched = sampled + rng.normal(0.0, 0.005, PARTICLES)
+    assert matched_evidence(sampled, matched)[1] < 0.5 / 0.01**2
+    # A room: they all agree to 2 mm on 0.21 m, which is what the matcher says, nearly alone.
+    matched = 0.21 + rng.normal(0.0, 0.002, PARTICLES)
+    mean, precision = matched_evidence(sampled, matched)
+    assert mean == pytest.approx(0.21, abs=0.002)
+    assert precision > 10 / 0.01**2
+
+
 def test_the_matched_increment_is_measured_along_the_direction_of_travel():
     before = np.array([[1.0, 1.0, np.pi / 2]])
     after = np.array([[1.0, 1.5, np.pi / 2 + 0.1]])
-    along, turn = matched_increment(before, after, (0.0, 0.5, 0.1))
+    along, turn = particle_increments(before, after, (0.0, 0.5, 0.1))
     assert along[0] == pytest.approx(0.5)
     assert turn[0] == pytest.approx(0.1)
     # Reverse driving: negative translation, negative along.
-    along, _ = matched_increment(before, np.array([[1.0, 0.5, np.pi / 2]]), (0.0, -0.5, 0.0))
+    along, _ = particle_increments(before, np.array([[1.0, 0.5, np.pi / 2]]), (0.0, -0.5, 0.0))
     assert along[0] == pytest.approx(-0.5)
+
+
+def featureless_corridor_ring() -> World:
+    """A 30 m x 8 m ring corridor, 2 m wide, with plain walls: only the two 4 m end legs (and a
+    cabinet in one of them) show a laser with a 10 m range where along the corridor it is."""
+    walls = box(0, 0, 30, 8) + box(2, 2, 28, 6) + box(0, 3.0, 0.4, 3.6) + box(1.6, 4.4, 2.0, 5.0)
+    corners = [(1, 1), (29, 1), (29, 7), (1, 7)]
+    return make_world("featureless-corridor", walls, corners, "test", corner_radius=0.6)
+
+
+def test_a_corridor_run_with_2_percent_long_odometry_is_closer_to_the_truth_calibrated():
+    simulation = simulate(
+        featureless_corridor_ring(),
+        0,
+        max_range=10.0,
+        odometry=OdometryErrors(scale_error=0.02, turn_scale_error=0.01, heading_drift=0.001),
+    )
+    errors = {}
+    for calibrated in (True, False):
+        config = SlamConfig(particles=30, seed=0, odometry_calibration=calibrated)
+        result = run_mapping(simulation.stream, config, get_backend("local"))
+        errors[calibrated] = ate_rmse(result.trajectory, simulation.truth).rmse
+        learnt = result.report["odometry_calibration"]
+    assert learnt == {"distance_scale": 1.0, "turn_scale": 1.0, "heading_drift_rad_per_m": 0.0}
+    assert errors[True] < 0.8 * errors[False]

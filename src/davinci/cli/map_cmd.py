@@ -114,6 +114,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--workers", type=int, help="local backend: processes (default: cores)")
     parser.add_argument("--no-scan-matching", action="store_true", help="odometry proposal only")
     parser.add_argument(
+        "--no-odometry-calibration",
+        action="store_true",
+        help="take the odometry's distance and turn scale and heading drift as reported instead "
+        "of learning them from the scan-matched motion",
+    )
+    parser.add_argument(
         "--odometry-noise",
         type=float,
         nargs=4,
@@ -142,6 +148,7 @@ def run(args: argparse.Namespace) -> int:
             resolution=args.resolution,
             size=args.size.cells(args.resolution) if args.size else None,
             scan_matching=not args.no_scan_matching,
+            odometry_calibration=not args.no_odometry_calibration,
             beam_skip=args.beam_skip,
             alphas=tuple(args.odometry_noise),
         )

@@ -21,8 +21,8 @@ from davinci.slam.correlation import map_correlation
 from davinci.slam.grid import TILE, GridGeometry, to_fixed_log_odds
 from davinci.slam.likelihood_field import usable_beams
 from davinci.slam.motion import odometry_deltas, sample_motion_model_odometry, wrap_angle
-from davinci.slam.odometry_calibration import OdometryCalibration, matched_increment
 from davinci.slam.occupancy import integrate_scans
+from davinci.slam.odometry_calibration import OdometryCalibration, particle_increments
 from davinci.slam.paths import ParticlePaths
 from davinci.slam.raycast import beam_endpoints, beam_returns, laser_poses_of, ray_buffer
 from davinci.slam.resampling import (
@@ -137,11 +137,12 @@ class IslandFilter:
             island.poses = sample_motion_model_odometry(
                 applied, island.poses, self.config.alphas, self.rng
             )
+            sampled = island.poses.copy()
             log_likelihoods = self._propose_and_weigh(scan)
             island.log_weights += log_likelihoods
             island.accumulated += log_likelihoods
             if self.calibrating:
-                self._calibrate(odometry, applied, before)
+                self._calibrate(odometry, applied, before, sampled)
         island.last_odom = np.asarray(scan.odom_pose, dtype=np.float64)
         self.update_maps(scan)
         island.trajectories.append(island.poses)
@@ -159,14 +160,15 @@ class IslandFilter:
         odometry: tuple[float, float, float],
         applied: tuple[float, float, float],
         before: np.ndarray,
+        sampled: np.ndarray,
     ) -> None:
-        """Fold this step's matched motion, the particles' weighted mean, into the island's
-        odometry calibration (davinci.slam.odometry_calibration)."""
+        """Fold this step's motion samples and matched poses into the island's odometry
+        calibration (davinci.slam.odometry_calibration)."""
         island = self.island
-        weights = normalized_weights(island.log_weights, self.weight_gain)
-        along, turn = matched_increment(before, island.poses, applied)
         island.calibration.observe(
-            odometry, float(weights @ along), float(weights @ turn), self.config.alphas
+            odometry,
+            particle_increments(before, sampled, applied),
+            particle_increments(before, island.poses, applied),
         )
 
     def start_maps(self, scan: Scan) -> None:

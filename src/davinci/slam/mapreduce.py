@@ -10,15 +10,16 @@ Records (see :mod:`davinci.slam.records`):
 
 - ``map_task``: meta ``config, pass_index, island_index, window [start, stop), scan_count``;
   arrays, for passes after the first: ``poses (K,3) accumulated (K,) tables (K,rows,columns)
-  int32 tiles (N,16,16,4) int8 geometry (5,) trajectories (K,start,3) last_odom (3,) calibration (12,)`` (the
-  maps as tile tables into the tiles they use, see davinci.slam.tiles; the island's odometry
-  calibration, davinci.slam.odometry_calibration, which island i of the next pass continues).
+  int32 tiles (N,16,16,4) int8 geometry (5,) trajectories (K,start,3) last_odom (3,)
+  calibration (12,)`` (the maps as tile tables into the tiles they use, see davinci.slam.tiles;
+  the island's odometry calibration, davinci.slam.odometry_calibration, which island i of the
+  next pass continues).
 - ``island``: meta as the task plus ``resample_count, neff_history, odometry_calibration
   [distance scale, turn scale, heading drift rad/m], filter_seconds, seconds_per_scan``
   (davinci.slam.scan_clock); arrays
-  ``poses log_weights accumulated geometry last_odom calibration`` for all K particles, and ``tables``,
-  ``tiles`` and ``trajectories`` for all of them if another pass follows, else only for the
-  island's best.
+  ``poses log_weights accumulated geometry last_odom calibration`` for all K particles, and
+  ``tables``, ``tiles`` and ``trajectories`` for all of them if another pass follows, else only
+  for the island's best.
 - ``reduction``: meta ``pass_index, final, best {island, particle, accumulated}, islands [stats]``;
   arrays ``trajectory (stop,3) map (H,W) int8 geometry (5,)`` of the best particle, and
   ``next_task_<i>`` (uint8 bytes of the next pass's map task records) unless final.

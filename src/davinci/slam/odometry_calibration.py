@@ -14,13 +14,13 @@ the direction of travel ``m_trans`` and rotation ``m_rot``:
     m_trans = s * trans                          + e_trans
     m_rot   = r * (rot1 + rot2) + d * trans      + e_rot
 
-``s`` the distance scale, ``r`` the turn scale, ``d`` the heading drift in rad per metre. The
-errors' variances are the motion model's own (Table 5.6 lines 5-7 with the configured alphas)
-plus the matcher's resolution, so a long step counts more than a short one and a turn on the
-spot says nothing about ``s``. The estimate is Bayesian linear regression in information form
-(recursive least squares), from a prior of a calibrated robot: deterministic, order-free within
-a step, and a fixed-size state (:meth:`OdometryCalibration.to_array`) that map task records carry
-from pass to pass.
+``s`` the distance scale, ``r`` the turn scale, ``d`` the heading drift in rad per metre. What
+the matcher says of a step, and how surely, is read off the particles (:func:`matched_evidence`):
+a step it saw well counts fully, a step along a featureless corridor not at all, and a turn on
+the spot says nothing about ``s``. The estimate is Bayesian linear regression in information
+form (recursive least squares) from the prior of a calibrated robot: no random numbers, the
+same for any thread count, and a fixed-size state (:meth:`OdometryCalibration.to_array`) that
+map task records carry from pass to pass.
 """
 
 from __future__ import annotations
@@ -34,24 +34,25 @@ PRIOR_MEAN = np.array([1.0, 1.0, 0.0])
 PRIOR_STD = np.array([0.05, 0.05, 0.02])
 """A few percent on the scales and 1 deg per metre of drift are what mis-sized or worn wheels
 give; larger systematic errors are still learnt, only more slowly."""
-MATCH_STD = np.array([0.005, 0.005])
-"""Metres and radians: the noise of one matched increment (the hill climber's last steps are
-1.6 mm and 1.6 mrad; the map's cells 5 cm), which bounds what a short step can tell."""
+FOLLOWED = 0.95
+"""A matcher whose matched increments follow the motion samples this closely or more (the slope
+of one on the other) sees nothing of the increment: that step is no evidence."""
+LEAST_FOLLOWED = 0.05
+"""The slope counted at least: with 30 particles a slope under it is the sampling noise of a
+matcher that saw the increment well, and 1/slope must not blow up."""
 STATE_SIZE = 12
 """3x3 information matrix and 3-vector information, flattened."""
 
 
-def matched_increment(
+def particle_increments(
     before: np.ndarray, after: np.ndarray, odometry: tuple[float, float, float]
 ) -> tuple[np.ndarray, np.ndarray]:
     """(translation along the odometry's direction of travel, rotation) of each particle's move
     from its poses ``before`` (K, 3) to ``after`` (K, 3), with ``odometry`` the (rot1, trans,
     rot2) of the step as the motion model applied it (corrected)."""
-    rot1 = odometry[0]
-    heading = before[:, 2] + rot1
-    along = (after[:, 0] - before[:, 0]) * np.cos(heading) + (after[:, 1] - before[:, 1]) * np.sin(
-        heading
-    )
+    heading = before[:, 2] + odometry[0]
+    moved = after[:, :2] - before[:, :2]
+    along = moved[:, 0] * np.cos(heading) + moved[:, 1] * np.sin(heading)
     turn = (after[:, 2] - before[:, 2] + np.pi) % (2.0 * np.pi) - np.pi
     return along, turn
 
@@ -86,9 +87,7 @@ class OdometryCalibration:
         """(distance scale, turn scale, heading drift in rad/m): the posterior mean."""
         return np.linalg.solve(self.information, self.information_vector)
 
-    def corrected(
-        self, odometry: tuple[float, float, float]
-    ) -> tuple[float, float, float]:
+    def corrected(self, odometry: tuple[float, float, float]) -> tuple[float, float, float]:
         """The odometry deltas (rot1, trans, rot2) as the robot really moved, by the estimate:
         the inverse of the systematic error of the model above, the drift split over both
         rotations."""
@@ -103,20 +102,38 @@ class OdometryCalibration:
     def observe(
         self,
         odometry: tuple[float, float, float],
-        matched_trans: float,
-        matched_rot: float,
-        alphas: tuple[float, float, float, float],
+        sampled: tuple[np.ndarray, np.ndarray],
+        matched: tuple[np.ndarray, np.ndarray],
     ) -> None:
-        """Fold in one step: raw odometry deltas and the matched (weighted mean) motion.
-
-        The variances are Table 5.6's for the step plus the matcher's (MATCH_STD)."""
+        """Fold in one step: its raw ``odometry`` deltas and each particle's (translation,
+        rotation) increment as the motion model ``sampled`` it and as the matcher ``matched`` it
+        (:func:`particle_increments`)."""
+        evidence = [matched_evidence(*pair) for pair in zip(sampled, matched, strict=True)]
+        means, precisions = (np.array(values) for values in zip(*evidence, strict=True))
         rot1, trans, rot2 = odometry
-        a1, a2, a3, a4 = alphas
-        turns = rot1**2 + rot2**2
-        trans_variance = a3 * trans**2 + a4 * turns + MATCH_STD[0] ** 2
-        rot_variance = a1 * turns + 2 * a2 * trans**2 + MATCH_STD[1] ** 2
         rows = np.array([[trans, 0.0, 0.0], [0.0, rot1 + rot2, trans]])
-        targets = np.array([matched_trans, matched_rot])
-        precision = 1.0 / np.array([trans_variance, rot_variance])
-        self.information += rows.T @ (rows * precision[:, None])
-        self.information_vector += rows.T @ (targets * precision)
+        self.information += rows.T @ (rows * precisions[:, None])
+        self.information_vector += rows.T @ (means * precisions)
+
+
+def matched_evidence(sampled: np.ndarray, matched: np.ndarray) -> tuple[float, float]:
+    """(mean, precision) of what the scan matcher alone says of one increment.
+
+    Each particle's matched increment is the posterior mean of its Gaussian motion sample
+    ``sampled`` (the prior, variance v0 over the particles) and the matcher's evidence (mean z,
+    precision l): matched = b sampled + (1 - b) z with b = (1/v0) / (1/v0 + l). The slope b of
+    matched on sampled over the particles gives l = (1 - b) / (b v0), and the means give z. In a
+    featureless corridor the particles stay where they were sampled along it (b = 1): no
+    evidence, so the estimate does not confirm itself there; where the matcher sees, it pulls
+    every sample to the same place (b near 0).
+    """
+    spread = sampled - sampled.mean()
+    variance = float(spread @ spread) / len(spread)
+    if variance == 0.0:
+        return float(sampled.mean()), 0.0
+    slope = float(spread @ (matched - matched.mean())) / (variance * len(spread))
+    if slope >= FOLLOWED:
+        return float(sampled.mean()), 0.0
+    slope = max(slope, LEAST_FOLLOWED)
+    mean = (float(matched.mean()) - slope * float(sampled.mean())) / (1.0 - slope)
+    return mean, (1.0 - slope) / (slope * variance)
