@@ -8,6 +8,7 @@ about the neighbours than about the engine.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import resource
@@ -73,13 +74,16 @@ def total_pss_mib(pid: int) -> float:
     return total_kib / 1024.0
 
 
-def run_watching_memory(command: list[str]) -> float:
-    """Run ``command`` to completion; return the peak total PSS of its process tree, MiB."""
-    process = subprocess.Popen(command)
+def run_watching_memory(command: list[str], output: Path | None = None) -> float:
+    """Run ``command`` to completion; return the peak total PSS of its process tree, MiB.
+
+    ``output``: a file for the command's stdout and stderr (default: this process's)."""
     peak = 0.0
-    while process.poll() is None:
-        peak = max(peak, total_pss_mib(process.pid))
-        time.sleep(MEMORY_POLL_SECONDS)
+    with open(output, "w") if output else contextlib.nullcontext() as sink:
+        process = subprocess.Popen(command, stdout=sink, stderr=sink)
+        while process.poll() is None:
+            peak = max(peak, total_pss_mib(process.pid))
+            time.sleep(MEMORY_POLL_SECONDS)
     if process.returncode:
         raise subprocess.CalledProcessError(process.returncode, command)
     return peak
@@ -100,12 +104,12 @@ def davinci_command(*arguments: str) -> list[str]:
     ]
 
 
-def run_measured(command: list[str]) -> dict[str, float]:
+def run_measured(command: list[str], output: Path | None = None) -> dict[str, float]:
     """Run ``command``: its wall seconds, the CPU seconds of its process tree and the peak total
-    PSS (MiB) of that tree."""
+    PSS (MiB) of that tree (``output``: see :func:`run_watching_memory`)."""
     cpu_before = children_cpu_seconds()
     began = time.perf_counter()
-    total_memory = run_watching_memory(command)
+    total_memory = run_watching_memory(command, output)
     return {
         "wall": time.perf_counter() - began,
         "cpu": children_cpu_seconds() - cpu_before,

@@ -164,7 +164,7 @@ def simulate(
     ):
         chunk = slice(begin, begin + _RAYCAST_CHUNK)
         true_ranges[chunk] = cast_rays(laser_poses[chunk], angles, world.walls, config.max_range)
-    ranges = sample_beam_model(true_ranges, config.max_range, config.beam_noise, laser_rng)
+    ranges = sample_beam_model(true_ranges, config.max_range, config.beam_noise, laser_rng, angles)
 
     stamps = config.start_time + scan_us / 1e6
     scans = [Scan(float(stamp), ranges[i], angles, odom_poses[i]) for i, stamp in enumerate(stamps)]

@@ -193,10 +193,136 @@ def warehouse() -> World:
     )
 
 
+def long_corridor() -> World:
+    """A 60 m x 6 m floor: two plain corridors 58 m long, 2 m wide, joined at the ends: 122 m.
+
+    Almost featureless: bare walls, a handful of doorways far apart and nothing on the walls, so
+    along the corridor only the doorways and the end walls (when within range) fix the position.
+    """
+    walls: list[Segment] = []
+    walls += wall((0, 0), (60, 0), [(13, 1), (31.5, 1), (47, 1)])
+    walls += wall((60, 6), (0, 6), [(17, 1), (38, 1)])
+    walls += [(0, 0, 0, 6), (60, 0, 60, 6)]
+    walls += wall((2, 2), (58, 2), [(24, 1)])
+    walls += box(2, 2, 58, 4)[1:]
+    corners = [(1, 1), (59, 1), (59, 5), (1, 5)]
+    return make_world(
+        "long-corridor", walls, corners, long_corridor.__doc__.splitlines()[0], corner_radius=0.9
+    )
+
+
+def hall() -> World:
+    """A 44 m x 34 m open hall with a few pillars and stands: a 105 m loop through open space.
+
+    Most walls are 5-20 m from the robot and the pillars and stands are sparse, so each scan holds
+    few, far features, noisier the farther they are.
+    """
+    walls: list[Segment] = []
+    walls += wall((0, 0), (44, 0), [(10, 3, 1.5), (30, 2)])
+    walls += wall((44, 0), (44, 34), [(12, 2, 1)])
+    walls += wall((44, 34), (0, 34), [(9, 4, 2), (27, 1.5)])
+    walls += wall((0, 34), (0, 0), [(20, 2, 1)])
+    for x, y in [(14, 12), (22, 17), (30, 12), (15, 23), (29, 22.5), (22, 9)]:
+        walls += pillar(x, y, 0.4)
+    stands = [(2, 2, 4, 3), (40, 30, 42.5, 32), (1, 26, 2, 30), (19, 31.5, 24, 33), (41, 4, 43, 6)]
+    for x0, y0, x1, y1 in stands:
+        walls += box(x0, y0, x1, y1)
+    corners = [(6, 6), (38, 6), (38, 28), (6, 28)]
+    return make_world("hall", walls, corners, hall.__doc__.splitlines()[0], corner_radius=2.0)
+
+
+ROOM_WIDTH = 6.0
+"""Metres along the corridor of each of the identical rooms."""
+
+
+def _identical_rooms(x0: float, count: int, corridor_y: float, depth: float) -> list[Segment]:
+    """``count`` identical rooms side by side from ``x0``, their doors in the wall at
+    ``corridor_y``, reaching ``depth`` metres away from the corridor (negative: south of it)."""
+    far = corridor_y + depth
+    doors = [(ROOM_WIDTH * k + 1.5, 1.0) for k in range(count)]
+    walls = wall((x0, corridor_y), (x0 + ROOM_WIDTH * count, corridor_y), doors)
+    walls += [(x0 + ROOM_WIDTH * k, corridor_y, x0 + ROOM_WIDTH * k, far) for k in range(count + 1)]
+    desk_near, desk_far = sorted((corridor_y + 0.4 * depth, corridor_y + 0.6 * depth))
+    for k in range(count):
+        left = x0 + ROOM_WIDTH * k
+        walls += box(left + 3, desk_near, left + 5, desk_far)
+    return walls
+
+
+def repeated_rooms() -> World:
+    """A 50 m x 20 m floor of 16 identical rooms off a corridor loop: a 105 m loop.
+
+    Every room has the same door at the same place and the same desk, 6 m apart on both sides,
+    so one stretch of corridor looks like the next: only the end walls tell them apart.
+    """
+    walls: list[Segment] = box(0, 0, 50, 20)
+    walls += _identical_rooms(2, 8, 6, -6)
+    walls += _identical_rooms(2, 8, 14, 6)
+    walls += [(0, 6, 2, 6), (0, 14, 2, 14)]
+    walls += box(2.4, 8.4, 47.6, 11.6)
+    corners = [(1.2, 7.2), (48.8, 7.2), (48.8, 12.8), (1.2, 12.8)]
+    return make_world(
+        "repeated-rooms", walls, corners, repeated_rooms.__doc__.splitlines()[0], corner_radius=1.0
+    )
+
+
+def big_loop() -> World:
+    """A 64 m x 34 m building: a 2.4 m corridor ring round a courtyard block, a 185 m loop.
+
+    Doorways and niches at irregular spacings keep it matchable, but the loop is long enough for
+    odometry errors to pile up to metres before it closes.
+    """
+    niche, door = 0.35, 0.0
+    walls: list[Segment] = []
+    walls += wall(
+        (0, 0), (0, 34), [(4, 1, niche), (11, 1.6, 2), (19.5, 1, niche), (27, 1.2, niche)]
+    )
+    walls += wall(
+        (0, 34),
+        (64, 34),
+        [(6, 1, niche), (13.5, 2, 2.5), (22, 1, niche), (33, 1, niche), (41.5, 1.6, 2),
+         (50, 1, niche), (58, 1, niche)],
+    )  # fmt: skip
+    walls += wall((64, 34), (64, 0), [(7, 1, niche), (15, 1.6, 2.5), (26, 1, niche)])
+    walls += wall(
+        (64, 0),
+        (0, 0),
+        [(5, 1, niche), (12.5, 1, niche), (21, 2, 2.5), (30, 1, niche), (38, 1, niche),
+         (47, 1.6, 2), (56, 1, niche)],
+    )  # fmt: skip
+    walls += wall(
+        (2.4, 2.4), (61.6, 2.4), [(9, 1.5, door), (20, 1, niche), (33, 1.5, door), (47, 1, niche)]
+    )
+    walls += wall((61.6, 2.4), (61.6, 31.6), [(8, 1, niche), (18, 1.5, door)])
+    walls += wall(
+        (61.6, 31.6),
+        (2.4, 31.6),
+        [(7, 1, niche), (16, 1.5, door), (29, 1, niche), (40, 1.5, door), (51, 1, niche)],
+    )
+    walls += wall((2.4, 31.6), (2.4, 2.4), [(10, 1.5, door), (21, 1, niche)])
+    # The courtyard block behind the inner wall: a few boxes seen through its doorways.
+    for x0, y0, x1, y1 in [(8, 5, 12, 6), (30, 5, 31, 9), (56, 14, 58, 20), (14, 27, 19, 28),
+                           (40, 26, 41, 29), (5, 12, 6, 16)]:  # fmt: skip
+        walls += box(x0, y0, x1, y1)
+    cabinets = [(3, 0, 4, niche), (26, 0, 27.5, niche), (44, 0, 45, niche),
+                (17, 34 - niche, 18.5, 34), (37, 34 - niche, 38, 34), (0, 14, niche, 15.5),
+                (64 - niche, 20, 64, 21)]  # fmt: skip
+    for x0, y0, x1, y1 in cabinets:
+        walls += box(x0, y0, x1, y1)
+    corners = [(1.2, 1.2), (62.8, 1.2), (62.8, 32.8), (1.2, 32.8)]
+    return make_world(
+        "big-loop", walls, corners, big_loop.__doc__.splitlines()[0], corner_radius=1.0
+    )
+
+
 WORLDS: dict[str, Callable[[], World]] = {
     "office": office,
     "corridor-loop": corridor_loop,
     "warehouse": warehouse,
+    "long-corridor": long_corridor,
+    "hall": hall,
+    "repeated-rooms": repeated_rooms,
+    "big-loop": big_loop,
 }
 """The built-in worlds by name."""
 

@@ -1,0 +1,526 @@
+"""The SLAM benchmark suite the defaults are chosen on: buildings and robots the engine was never
+tuned on, each with ground truth, the project and the GMapping baseline side by side (issue 13).
+
+Cases are simulated buildings of different shapes (a long featureless corridor, an open hall,
+identical rooms, a loop over 150 m, an office, a warehouse) driven with faulty odometry (scale
+error 1-3 %, heading drift, wheel slip, bumps) and a laser whose noise grows with range and whose
+beams clutter cuts short; and semi-real cases, the real scans of Intel and fr079 with odometry
+synthesised from their corrected poses with the same faults. For every case and seed the suite
+writes a CARMEN log, runs ``davinci map`` and then GMapping on it (one after the other, never at the
+same time), and scores both: ATE after the best rigid alignment, the Kümmerle relations (rule-made
+from the ground truth, intel.relations for Intel), wall and CPU seconds and peak PSS.
+
+``python -m davinci.bench.suite --cases corridor,hall --seeds 0,1`` prints the tables (see
+``--help``); ``python -m davinci.bench davinci.bench.suite`` is the full make-bench run.
+Generated logs and GMapping's results are cached (``--cache``, default ~/.cache/davinci-suite) by
+case, seed and parameters, GMapping's also by its source hash, so re-measuring the project alone
+is fast.
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import json
+import math
+import os
+import shutil
+import statistics
+import sys
+from collections.abc import Sequence
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+
+import numpy as np
+from tqdm import tqdm
+
+from davinci.bench import gmapping
+from davinci.bench.slam import DATASETS, INTEL_LOG, davinci_command, run_measured
+from davinci.bench.truth_relations import ground_truth_relations, write_relations
+from davinci.eval import ate_rmse, load_relations, relation_errors
+from davinci.eval.poses import match_stamps
+from davinci.io import open_scan_stream
+from davinci.io.carmen import DEFAULT_MAX_RANGE, write_carmen
+from davinci.io.stream import Scan, ScanStream
+from davinci.io.trajectory import read_trajectory, write_trajectory
+from davinci.maps.map_server import read_map_server
+from davinci.maps.render import render_png
+from davinci.sim import BeamNoise, OdometryErrors, simulate
+from davinci.sim.semireal import with_synthetic_odometry
+
+ROOT = Path(__file__).resolve().parents[3]
+SHARED = ROOT.parent / "shared" / "datasets"
+FR079_LOG = SHARED / "fr079" / "freiburg-079-corrected.log.gz"
+DEFAULT_CACHE = Path(
+    os.environ.get("DAVINCI_SUITE_CACHE", Path.home() / ".cache" / "davinci-suite")
+)
+DEFAULT_OUT = ROOT / "out" / "suite"
+PARTICLES, RESOLUTION = 30, 0.05
+BENCH_SEEDS = (0, 1, 2, 3, 4)
+ATE_FLOOR = 0.05
+"""Metres: the ATE target is at most GMapping's ATE on the case or this, whichever is larger."""
+CACHE_FORMAT = 1
+"""Bumped when the cached files' layout changes."""
+
+
+def faulty_odometry(scale: float, drift: float) -> OdometryErrors:
+    """Wheel odometry with a systematic ``scale`` error and ``drift`` rad/m heading drift, a 1 %
+    turn error, Table 5.6 noise, a 0.3 m wheel slip every 50 m and a bump (4 cm, 1.5 deg) every
+    100 m on average."""
+    return OdometryErrors(
+        scale_error=scale,
+        turn_scale_error=0.01,
+        heading_drift=drift,
+        slip_rate=0.02,
+        slip_length=1.0,
+        slip_fraction=0.3,
+        bump_rate=0.01,
+        bump_translation=0.04,
+        bump_rotation=math.radians(1.5),
+    )
+
+
+CLUTTERED_LASER = BeamNoise(
+    sigma=0.01, sigma_per_metre=0.002, p_short=0.02, clutter_objects=1.5, clutter_size=0.4
+)
+"""Range noise 1 cm + 0.2 % of the range, four times the default single short readings, and 1.5
+unmodelled obstacles 0.4 m wide within 6 m per scan."""
+
+
+@dataclass(frozen=True)
+class CaseData:
+    """One case at one seed, on disk: the log both systems map, its ground truth, relations."""
+
+    log: Path
+    truth: Path
+    relations: Path
+    scans: int
+
+
+@dataclass(frozen=True)
+class SimulatedCase:
+    """A simulated building driven once round its route."""
+
+    name: str
+    world: str
+    odometry: OdometryErrors
+    beam_noise: BeamNoise = CLUTTERED_LASER
+    scan_period: float = 0.4
+
+    @property
+    def description(self) -> str:
+        return f"simulated {self.world}, odometry scale {self.odometry.scale_error:+.1%}"
+
+    def stream_and_truth(self, seed: int) -> tuple[ScanStream, np.ndarray, Path | None]:
+        """The scans with faulty odometry, the (N, 4) truth, and no relations file (rule-made)."""
+        run = simulate(
+            self.world,
+            seed,
+            odometry=self.odometry,
+            beam_noise=self.beam_noise,
+            scan_period=self.scan_period,
+        )
+        return carmen_no_return(run.stream), run.truth, None
+
+
+@dataclass(frozen=True)
+class SemiRealCase:
+    """A real log's scans with odometry synthesised from its corrected poses."""
+
+    name: str
+    log: Path
+    odometry: OdometryErrors
+    reference: Path | None = None
+    """Ground truth file (``t x y theta`` per scan); None: the log's own (corrected) poses."""
+    relations: Path | None = None
+    """Relations file; None: rule-made from the ground truth."""
+    every: int = 1
+    """Keep every this many scans (a long log made affordable)."""
+
+    @property
+    def description(self) -> str:
+        thinned = f", every {self.every}th scan" if self.every > 1 else ""
+        scale = self.odometry.scale_error
+        return f"real scans of {self.log.name}{thinned}, odometry scale {scale:+.1%}"
+
+    def stream_and_truth(self, seed: int) -> tuple[ScanStream, np.ndarray, Path | None]:
+        stream = open_scan_stream(self.log)
+        stream = replace(stream, scans=stream.scans[:: self.every])
+        stamps = stream.stamps()
+        if self.reference is None:
+            truth = np.column_stack([stamps, stream.odom_poses()])
+        else:
+            reference = read_trajectory(self.reference)
+            partner = match_stamps(stamps, reference[:, 0], 1e-3)
+            if (partner < 0).any():
+                raise ValueError(f"{self.reference}: no pose for {int((partner < 0).sum())} scans")
+            truth = np.column_stack([stamps, reference[partner, 1:]])
+        rng = np.random.default_rng(seed)
+        return with_synthetic_odometry(stream, truth, self.odometry, rng), truth, self.relations
+
+
+Case = SimulatedCase | SemiRealCase
+
+CASES: dict[str, Case] = {
+    case.name: case
+    for case in (
+        SimulatedCase("corridor", "long-corridor", faulty_odometry(0.02, 0.001)),
+        SimulatedCase("hall", "hall", faulty_odometry(-0.015, 0.002)),
+        SimulatedCase("rooms", "repeated-rooms", faulty_odometry(0.01, -0.0015)),
+        SimulatedCase("loop", "big-loop", faulty_odometry(-0.03, 0.001)),
+        SimulatedCase("office", "office", faulty_odometry(0.025, -0.001)),
+        SimulatedCase("warehouse", "warehouse", faulty_odometry(-0.02, 0.0015)),
+        SemiRealCase(
+            "intel",
+            INTEL_LOG,
+            faulty_odometry(0.015, 0.001),
+            reference=DATASETS / "intel-reference.txt",
+            relations=DATASETS / "intel.relations",
+        ),
+        SemiRealCase("fr079", FR079_LOG, faulty_odometry(-0.02, -0.001), every=4),
+    )
+}
+"""The suite's cases by name: six simulated buildings, two semi-real logs."""
+
+
+def carmen_no_return(stream: ScanStream) -> ScanStream:
+    """``stream`` with "no return" written as CARMEN's 80 m, which both systems read as such
+    (GMapping's FLASER reader knows no other maximum range)."""
+    scans = [
+        Scan(s.stamp, np.where(s.ranges >= stream.max_range, DEFAULT_MAX_RANGE, s.ranges), s.angles,
+             s.odom_pose)
+        for s in stream
+    ]  # fmt: skip
+    return replace(stream, scans=scans, max_range=DEFAULT_MAX_RANGE)
+
+
+def _digest(*parts: object) -> str:
+    return hashlib.sha256(repr(parts).encode()).hexdigest()[:16]
+
+
+def _generator_hash() -> str:
+    """Hash of the code that generates a case's files (simulator, relations rule, log writer)."""
+    package = Path(__file__).resolve().parents[1]
+    files = [
+        *sorted((package / "sim").glob("*.py")),
+        package / "bench" / "truth_relations.py",
+        package / "io" / "carmen.py",
+    ]
+    return _digest(*(path.read_bytes() for path in files))
+
+
+def case_data(case: Case, seed: int, cache: Path, scans: int | None = None) -> CaseData:
+    """The case's log, truth and relations at ``seed`` (the first ``scans`` only if given),
+    generated once into ``cache`` and reused while case, seed and generator are the same."""
+    key = _digest(CACHE_FORMAT, case, seed, scans, _generator_hash())
+    folder = cache / "logs" / f"{case.name}-s{seed}-{key}"
+    data = CaseData(folder / "log.clf", folder / "truth.txt", folder / "relations.txt", 0)
+    if (folder / "done.json").is_file():
+        count = json.loads((folder / "done.json").read_text())["scans"]
+        return replace(data, scans=count)
+    stream, truth, relations = case.stream_and_truth(seed)
+    if scans is not None:
+        stream, truth = stream[:scans], truth[:scans]
+    folder.mkdir(parents=True, exist_ok=True)
+    write_carmen(data.log, stream)
+    write_trajectory(data.truth, truth, f"ground truth of suite case {case.name}, seed {seed}")
+    if relations is None:
+        write_relations(data.relations, ground_truth_relations(truth))
+    else:
+        shutil.copyfile(relations, data.relations)
+    (folder / "done.json").write_text(json.dumps({"scans": len(stream)}))
+    return replace(data, scans=len(stream))
+
+
+@dataclass
+class Score:
+    """One system's run on one case and seed."""
+
+    ate: float
+    trans: float
+    rot: float
+    relations: int
+    wall: float
+    cpu: float
+    memory: float
+    """Peak total PSS of the process tree, MiB."""
+    cached: bool = False
+    """True when GMapping's figures come from an earlier run (not measured in this one)."""
+
+    @classmethod
+    def of(cls, trajectory: np.ndarray, data: CaseData, measured: dict) -> Score:
+        ate = ate_rmse(trajectory, read_trajectory(data.truth))
+        relations = relation_errors(trajectory, load_relations(data.relations))
+        return cls(
+            ate.rmse,
+            relations.trans_mean,
+            relations.rot_mean_deg,
+            relations.count,
+            measured["wall"],
+            measured["cpu"],
+            measured["total_memory"],
+        )
+
+
+@dataclass
+class Result:
+    case: str
+    seed: int
+    scans: int
+    project: Score
+    gmapping: Score | None = None
+    png: Path | None = None
+
+    def meets_target(self) -> bool | None:
+        """Issue 13's target: ATE <= max(GMapping's, ATE_FLOOR), relations <= GMapping's."""
+        if self.gmapping is None:
+            return None
+        ours, theirs = self.project, self.gmapping
+        return (
+            ours.ate <= max(theirs.ate, ATE_FLOOR)
+            and ours.trans <= theirs.trans
+            and ours.rot <= theirs.rot
+        )
+
+
+@dataclass(frozen=True)
+class Settings:
+    particles: int = PARTICLES
+    resolution: float = RESOLUTION
+    cache: Path = DEFAULT_CACHE
+    out: Path = DEFAULT_OUT
+    gmapping: str = "cached"
+    """"cached" (run it unless cached), "fresh" (always run it: same-run timings) or "off"
+    (cached results only, never run it)."""
+    scans: int | None = None
+    extra: tuple[str, ...] = field(default_factory=tuple)
+    """Further ``davinci map`` options (a change being evaluated)."""
+
+
+def run_project(data: CaseData, seed: int, out: Path, settings: Settings) -> Score:
+    """``davinci map`` on the case's log in a fresh process, scored."""
+    command = davinci_command(
+        "map",
+        str(data.log),
+        "-o",
+        str(out),
+        "--particles",
+        str(settings.particles),
+        "--resolution",
+        str(settings.resolution),
+        "--seed",
+        str(seed),
+        *settings.extra,
+    )
+    measured = run_measured(command)
+    return Score.of(read_trajectory(out / "trajectory.txt"), data, measured)
+
+
+def run_gmapping(data: CaseData, seed: int, settings: Settings) -> tuple[Score, np.ndarray] | None:
+    """GMapping on the case's log (or its cached result): its score and path; None if it is off
+    and nothing is cached."""
+    folder = settings.cache / "gmapping-results" / gmapping.source_hash()
+    log_hash = hashlib.sha256(data.log.read_bytes()).hexdigest()
+    key = _digest(log_hash, settings.particles, settings.resolution, seed)
+    path, figures = folder / f"{key}.txt", folder / f"{key}.json"
+    cached = figures.is_file() and settings.gmapping != "fresh"
+    if cached:
+        measured = json.loads(figures.read_text())
+    elif settings.gmapping == "off":
+        return None
+    else:
+        binary = gmapping.build(settings.cache)
+        folder.mkdir(parents=True, exist_ok=True)
+        command = gmapping.gmapping_command(
+            binary, data.log, path, settings.particles, settings.resolution, seed
+        )
+        measured = run_measured(command, path.with_suffix(".log"))
+        figures.write_text(json.dumps(measured))
+    trajectory = read_trajectory(path)
+    return replace(Score.of(trajectory, data, measured), cached=cached), trajectory
+
+
+def moved_onto(trajectory: np.ndarray, frame: np.ndarray) -> np.ndarray:
+    """``trajectory`` moved by the rigid transform that best lays it onto ``frame``."""
+    x, y, theta = ate_rmse(trajectory, frame).alignment
+    cos, sin = math.cos(theta), math.sin(theta)
+    moved = trajectory.copy()
+    moved[:, 1] = cos * trajectory[:, 1] - sin * trajectory[:, 2] + x
+    moved[:, 2] = sin * trajectory[:, 1] + cos * trajectory[:, 2] + y
+    return moved
+
+
+def render_case(path: Path, project_out: Path, others: Sequence[np.ndarray]) -> Path:
+    """The project's map with its path (red), GMapping's (blue) and the truth (green) on it,
+    the other two laid onto the project's map frame by their best rigid alignment."""
+    ours = read_trajectory(project_out / "trajectory.txt")
+    paths = [ours, *(moved_onto(other, ours) for other in others)]
+    return render_png(path, read_map_server(project_out / "map.yaml"), paths)
+
+
+def run_one(case: Case, seed: int, settings: Settings) -> Result:
+    """Generate (or reuse) the case's log, run the project, then GMapping, and draw the map."""
+    data = case_data(case, seed, settings.cache, settings.scans)
+    project_out = settings.out / f"{case.name}-s{seed}"
+    project = run_project(data, seed, project_out, settings)
+    baseline = run_gmapping(data, seed, settings)
+    others = [baseline[1]] if baseline else []
+    png = render_case(
+        settings.out / f"{case.name}-s{seed}.png",
+        project_out,
+        [*others, read_trajectory(data.truth)],
+    )
+    score = baseline[0] if baseline else None
+    return Result(case.name, seed, data.scans, project, score, png)
+
+
+def run_suite(cases: Sequence[str], seeds: Sequence[int], settings: Settings) -> list[Result]:
+    """Every case at every seed, one run at a time, with a progress bar."""
+    unknown = [name for name in cases if name not in CASES]
+    if unknown:
+        raise ValueError(f"unknown cases {unknown}; choose from {', '.join(CASES)}")
+    settings.out.mkdir(parents=True, exist_ok=True)
+    results = []
+    plan = [(name, seed) for name in cases for seed in seeds]
+    for name, seed in tqdm(plan, desc="suite", unit="run"):
+        results.append(run_one(CASES[name], seed, settings))
+        tqdm.write(run_row(results[-1]))
+    (settings.out / "results.json").write_text(
+        json.dumps([_as_dict(result) for result in results], indent=1, default=str)
+    )
+    return results
+
+
+def _as_dict(result: Result) -> dict:
+    row = {"case": result.case, "seed": result.seed, "scans": result.scans}
+    for system in ("project", "gmapping"):
+        score = getattr(result, system)
+        row[system] = None if score is None else vars(score)
+    row["meets_target"] = result.meets_target()
+    return row
+
+
+def _ratio(ours: float, theirs: float) -> str:
+    return f"{ours / theirs:.2f}" if theirs > 0 else "-"
+
+
+def run_row(result: Result) -> str:
+    """One markdown row: a case at one seed, both systems."""
+    ours, theirs = result.project, result.gmapping
+    cells = [result.case, str(result.seed), str(result.scans), f"{ours.ate:.3f}",
+             f"{ours.trans:.3f} / {ours.rot:.2f}", f"{ours.wall:.1f}", f"{ours.cpu:.1f}",
+             f"{ours.memory:.0f}"]  # fmt: skip
+    if theirs is None:
+        cells += ["-"] * 7
+    else:
+        cached = " (cached)" if theirs.cached else ""
+        cells += [f"{theirs.ate:.3f}", f"{theirs.trans:.3f} / {theirs.rot:.2f}",
+                  f"{theirs.wall:.1f}{cached}", f"{theirs.cpu:.1f}", f"{theirs.memory:.0f}",
+                  _ratio(ours.wall, theirs.wall), _ratio(ours.cpu, theirs.cpu)]  # fmt: skip
+    target = result.meets_target()
+    cells.append("-" if target is None else "yes" if target else "NO")
+    return "| " + " | ".join(cells) + " |"
+
+
+RUN_HEADER = (
+    "| case | seed | scans | ATE m | relations m / deg | wall s | CPU s | peak MiB "
+    "| GMapping ATE m | GMapping relations m / deg | GMapping wall s | GMapping CPU s "
+    "| GMapping peak MiB | wall ratio | CPU ratio | target |\n" + "|---" * 16 + "|"
+)
+
+
+def summary_row(name: str, results: Sequence[Result]) -> str:
+    """One markdown row per case over its seeds: median and worst, target held on how many."""
+    ours = [r.project for r in results]
+    cells = [name, str(results[0].scans), str(len(results)), _median_worst([s.ate for s in ours]),
+             _relations(ours)]  # fmt: skip
+    theirs = [r.gmapping for r in results if r.gmapping is not None]
+    if len(theirs) == len(results):
+        held = sum(bool(r.meets_target()) for r in results)
+        walls = [r.project.wall / r.gmapping.wall for r in results]
+        cpus = [r.project.cpu / r.gmapping.cpu for r in results]
+        cells += [_median_worst([s.ate for s in theirs]), _relations(theirs),
+                  f"{statistics.median(walls):.2f}", f"{statistics.median(cpus):.2f}",
+                  f"{max(s.memory for s in ours):.0f} / {max(s.memory for s in theirs):.0f}",
+                  f"{held}/{len(results)} {'yes' if held == len(results) else 'NO'}"]  # fmt: skip
+    else:
+        cells += ["-"] * 6
+    return "| " + " | ".join(cells) + " |"
+
+
+SUMMARY_HEADER = (
+    "| case | scans | seeds | ATE m median / worst | relations m / deg median "
+    "| GMapping ATE m median / worst | GMapping relations m / deg median | wall ratio "
+    "| CPU ratio | peak MiB project / GMapping | target met (seeds) |\n" + "|---" * 11 + "|"
+)
+
+
+def _median_worst(values: Sequence[float]) -> str:
+    return f"{statistics.median(values):.3f} / {max(values):.3f}"
+
+
+def _relations(scores: Sequence[Score]) -> str:
+    trans = statistics.median(s.trans for s in scores)
+    rot = statistics.median(s.rot for s in scores)
+    return f"{trans:.3f} / {rot:.2f}"
+
+
+def summary_table(results: Sequence[Result]) -> str:
+    names = list(dict.fromkeys(r.case for r in results))
+    rows = [summary_row(name, [r for r in results if r.case == name]) for name in names]
+    return "\n".join([SUMMARY_HEADER, *rows])
+
+
+def runs_table(results: Sequence[Result]) -> str:
+    return "\n".join([RUN_HEADER, *(run_row(r) for r in results)])
+
+
+def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
+    parser = argparse.ArgumentParser(
+        prog="python -m davinci.bench.suite",
+        description="Run the SLAM suite: davinci map and the GMapping baseline on every case and "
+        "seed, scored against ground truth (ATE, relations, wall / CPU time, peak memory).",
+    )
+    parser.add_argument(
+        "--cases", default=",".join(CASES), help=f"comma list of {', '.join(CASES)}"
+    )
+    parser.add_argument("--seeds", default="0,1,2", help="comma list of seeds (default 0,1,2)")
+    parser.add_argument("--particles", type=int, default=PARTICLES)
+    parser.add_argument("--resolution", type=float, default=RESOLUTION, help="m/cell")
+    parser.add_argument("--scans", type=int, help="only the first SCANS scans of each case")
+    gm = parser.add_mutually_exclusive_group()
+    gm.add_argument(
+        "--no-gmapping", action="store_true", help="never run GMapping; use cached results only"
+    )
+    gm.add_argument(
+        "--fresh-gmapping",
+        action="store_true",
+        help="run GMapping even when cached (time ratios measured in this run)",
+    )
+    parser.add_argument("--out", type=Path, default=DEFAULT_OUT, help="maps, PNGs, results.json")
+    parser.add_argument("--cache", type=Path, default=DEFAULT_CACHE, help="logs, GMapping results")
+    parser.add_argument(
+        "--map-args", default="", help="further davinci map options, e.g. '--beam-skip 1'"
+    )
+    return parser.parse_args(argv)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = parse_args(argv)
+    settings = Settings(
+        particles=args.particles,
+        resolution=args.resolution,
+        cache=args.cache,
+        out=args.out,
+        gmapping="off" if args.no_gmapping else "fresh" if args.fresh_gmapping else "cached",
+        scans=args.scans,
+        extra=tuple(args.map_args.split()),
+    )
+    seeds = [int(seed) for seed in args.seeds.split(",")]
+    results = run_suite(args.cases.split(","), seeds, settings)
+    print(f"\n{summary_table(results)}\n\n{runs_table(results)}\n\nmaps: {settings.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
