@@ -20,6 +20,7 @@ BENCHMARKS = [
     "davinci.bench.team",
     "davinci.bench.reliability",
     "davinci.bench.large_log",
+    "davinci.bench.suite",
 ]
 """Modules with ``run() -> str`` (a markdown section starting ``## Title``); other areas add theirs
 here."""

@@ -80,6 +80,14 @@ def faulty_odometry(scale: float, drift: float) -> OdometryErrors:
     )
 
 
+FAULTS_TEXT = (
+    "odometry with the case's scale error and heading drift, a 1 % turn error, Probabilistic "
+    "Robotics Table 5.6 noise, a 0.3 m wheel slip every 50 m and a bump (4 cm, 1.5 deg) every "
+    "100 m on average; simulated lasers (180 beams, 30 m) with noise 1 cm + 0.2 % of the range, "
+    "2 % short readings and 1.5 unmodelled obstacles 0.4 m wide within 6 m per scan; semi-real "
+    "cases keep their real scans."
+)
+
 CLUTTERED_LASER = BeamNoise(
     sigma=0.01, sigma_per_metre=0.002, p_short=0.02, clutter_objects=1.5, clutter_size=0.4
 )
@@ -381,13 +389,14 @@ def run_suite(cases: Sequence[str], seeds: Sequence[int], settings: Settings) ->
         raise ValueError(f"unknown cases {unknown}; choose from {', '.join(CASES)}")
     settings.out.mkdir(parents=True, exist_ok=True)
     results = []
-    plan = [(name, seed) for name in cases for seed in seeds]
+    # Seed by seed, so that a run cut short still has every case at the first seeds.
+    plan = [(name, seed) for seed in seeds for name in cases]
     for name, seed in tqdm(plan, desc="suite", unit="run"):
         results.append(run_one(CASES[name], seed, settings))
         tqdm.write(run_row(results[-1]))
-    (settings.out / "results.json").write_text(
-        json.dumps([_as_dict(result) for result in results], indent=1, default=str)
-    )
+        (settings.out / "results.json").write_text(
+            json.dumps([_as_dict(result) for result in results], indent=1, default=str)
+        )
     return results
 
 
@@ -475,6 +484,69 @@ def runs_table(results: Sequence[Result]) -> str:
     return "\n".join([RUN_HEADER, *(run_row(r) for r in results)])
 
 
+SLAM_DOC = ROOT / "docs" / "slam.md"
+SLAM_DOC_BEGIN, SLAM_DOC_END = "<!-- suite table: begin -->", "<!-- suite table: end -->"
+
+
+def update_slam_doc(table: str, doc: Path = SLAM_DOC) -> None:
+    """Replace the suite's table between its markers in docs/slam.md."""
+    text = doc.read_text()
+    begin, end = text.index(SLAM_DOC_BEGIN) + len(SLAM_DOC_BEGIN), text.index(SLAM_DOC_END)
+    doc.write_text(f"{text[:begin]}\n{table}\n{text[end:]}")
+
+
+def bench_section(results: Sequence[Result]) -> str:
+    """The suite's section of docs/benchmarks.md: what was run, the summary, every run."""
+    cases = "\n".join(f"- **{case.name}**: {case.description}" for case in CASES.values())
+    seeds = sorted({r.seed for r in results})
+    return (
+        "## SLAM suite: the project and GMapping side by side on buildings with ground truth\n\n"
+        f"`python -m davinci.bench.suite` (issue 13), seeds {', '.join(map(str, seeds))}: for each "
+        f"case and seed, `davinci map LOG --particles {PARTICLES} --resolution {RESOLUTION} --seed "
+        f"S` (default config, every scan), then `gmapping_carmen LOG OUT {PARTICLES} {RESOLUTION} "
+        "S`, one after the other in this run; ATE after the best rigid alignment against the "
+        "ground truth; relations (Kümmerle) rule-made from the ground truth (scan pairs 3 s "
+        "apart, every 5th scan, and every 10th return after 60 s or more within 2 m), "
+        "intel.relations for Intel; wall and CPU seconds of each process tree; peak total PSS. "
+        "Ratios are project / GMapping (medians over the seeds). Target (issue 13.2): ATE <= "
+        f"max(GMapping's, {ATE_FLOOR} m) and relations (m and deg) <= GMapping's, per seed. Maps "
+        "with the three paths (project red, GMapping blue, truth green): "
+        f"`out/suite/CASE-sSEED.png`.\n\n{cases}\n\nFaults of every case: {FAULTS_TEXT}\n\n"
+        f"{summary_table(results)}\n\nEvery run:\n\n{runs_table(results)}"
+    )
+
+
+def write_docs(results: Sequence[Result]) -> None:
+    """The suite's section of docs/benchmarks.md and the summary table in docs/slam.md."""
+    from davinci.bench.__main__ import DOC, split_sections
+
+    section = bench_section(results)
+    sections = split_sections(DOC.read_text())
+    sections[section.splitlines()[0].strip()] = section
+    header = DOC.read_text().split("\n## ", 1)[0].strip()
+    DOC.write_text("\n\n".join([header, *sections.values()]) + "\n")
+    update_slam_doc(summary_table(results))
+
+
+def load_results(path: Path) -> list[Result]:
+    """The results a run wrote to its results.json."""
+    results = []
+    for row in json.loads(path.read_text()):
+        scores = {k: Score(**row[k]) if row[k] else None for k in ("project", "gmapping")}
+        results.append(Result(row["case"], row["seed"], row["scans"], **scores))
+    return results
+
+
+def run() -> str:
+    """The make-bench run: every case at BENCH_SEEDS (DAVINCI_SUITE_SEEDS, a comma list,
+    overrides), GMapping run afresh so that the ratios are of one run; also updates the summary
+    table in docs/slam.md."""
+    seeds = [int(s) for s in os.environ.get("DAVINCI_SUITE_SEEDS", "").split(",") if s]
+    results = run_suite(list(CASES), seeds or list(BENCH_SEEDS), Settings(gmapping="fresh"))
+    update_slam_doc(summary_table(results))
+    return bench_section(results)
+
+
 def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
     parser = argparse.ArgumentParser(
         prog="python -m davinci.bench.suite",
@@ -502,6 +574,17 @@ def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
     parser.add_argument(
         "--map-args", default="", help="further davinci map options, e.g. '--beam-skip 1'"
     )
+    parser.add_argument(
+        "--docs",
+        action="store_true",
+        help="write the tables into docs/benchmarks.md (the suite's section) and docs/slam.md",
+    )
+    parser.add_argument(
+        "--from-results",
+        type=Path,
+        metavar="RESULTS_JSON",
+        help="run nothing: print (and with --docs write) the tables of an earlier run",
+    )
     return parser.parse_args(argv)
 
 
@@ -517,7 +600,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         extra=tuple(args.map_args.split()),
     )
     seeds = [int(seed) for seed in args.seeds.split(",")]
-    results = run_suite(args.cases.split(","), seeds, settings)
+    if args.from_results:
+        results = load_results(args.from_results)
+    else:
+        results = run_suite(args.cases.split(","), seeds, settings)
+    if args.docs:
+        write_docs(results)
     print(f"\n{summary_table(results)}\n\n{runs_table(results)}\n\nmaps: {settings.out}")
     return 0
 

@@ -91,7 +91,7 @@ def sample_beam_model(
             raise ValueError("beam noise with clutter needs the beam angles")
         clutter = clutter_ranges(shape, np.asarray(angles, dtype=np.float64), noise, rng)
         # The clutter's own range gets the same noise as a wall's at that distance.
-        sigma = noise.sigma + noise.sigma_per_metre * clutter
+        sigma = noise.sigma + noise.sigma_per_metre * np.where(np.isfinite(clutter), clutter, 0)
         blocked = clutter < np.where(no_hit, np.inf, readings)
         clutter_reading = clutter + sigma * rng.standard_normal(shape)
         readings = np.where(blocked, clutter_reading, readings)
