@@ -458,8 +458,8 @@ def summary_row(name: str, results: Sequence[Result]) -> str:
 
 
 SUMMARY_HEADER = (
-    "| case | scans | seeds | ATE m median / worst | relations m / deg median "
-    "| GMapping ATE m median / worst | GMapping relations m / deg median | wall ratio "
+    "| case | scans | seeds | ATE m median / worst | relations median / worst "
+    "| GMapping ATE m median / worst | GMapping relations median / worst | wall ratio "
     "| CPU ratio | peak MiB project / GMapping | target met (seeds) |\n" + "|---" * 11 + "|"
 )
 
@@ -469,9 +469,11 @@ def _median_worst(values: Sequence[float]) -> str:
 
 
 def _relations(scores: Sequence[Score]) -> str:
-    trans = statistics.median(s.trans for s in scores)
-    rot = statistics.median(s.rot for s in scores)
-    return f"{trans:.3f} / {rot:.2f}"
+    trans, rot = [s.trans for s in scores], [s.rot for s in scores]
+    return (
+        f"{statistics.median(trans):.3f} / {max(trans):.3f} m, "
+        f"{statistics.median(rot):.2f} / {max(rot):.2f} deg"
+    )
 
 
 def summary_table(results: Sequence[Result]) -> str:
@@ -512,7 +514,19 @@ def bench_section(results: Sequence[Result]) -> str:
         f"max(GMapping's, {ATE_FLOOR} m) and relations (m and deg) <= GMapping's, per seed. Maps "
         "with the three paths (project red, GMapping blue, truth green): "
         f"`out/suite/CASE-sSEED.png`.\n\n{cases}\n\nFaults of every case: {FAULTS_TEXT}\n\n"
-        f"{summary_table(results)}\n\nEvery run:\n\n{runs_table(results)}"
+        f"{summary_table(results)}\n\n{_cost(results)}\n\nEvery run:\n\n{runs_table(results)}"
+    )
+
+
+def _cost(results: Sequence[Result]) -> str:
+    """What the run cost, summed over its runs."""
+    ours = [r.project for r in results]
+    theirs = [r.gmapping for r in results if r.gmapping is not None and not r.gmapping.cached]
+    return (
+        f"Cost of these {len(results)} runs: the project {sum(s.wall for s in ours) / 60:.0f} min "
+        f"wall ({sum(s.cpu for s in ours) / 60:.0f} min CPU), GMapping "
+        f"{sum(s.wall for s in theirs) / 60:.0f} min wall ({sum(s.cpu for s in theirs) / 60:.0f} "
+        "min CPU); on a loaded machine wall time is mostly waiting for the cores."
     )
 
 
@@ -606,7 +620,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         results = run_suite(args.cases.split(","), seeds, settings)
     if args.docs:
         write_docs(results)
-    print(f"\n{summary_table(results)}\n\n{runs_table(results)}\n\nmaps: {settings.out}")
+    print(f"\n{summary_table(results)}\n\n{runs_table(results)}\n\n{_cost(results)}")
+    print(f"maps: {settings.out}")
     return 0
 
 
