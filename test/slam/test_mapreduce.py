@@ -8,7 +8,7 @@ from davinci.backends import get_backend
 from davinci.io import open_scan_stream
 from davinci.pipeline.single import run_mapping
 from davinci.slam.config import SlamConfig
-from davinci.slam.mapreduce import plan_first_pass, run_map_task, run_reduce
+from davinci.slam.mapreduce import next_pass_tasks, plan_first_pass, run_map_task, run_reduce
 from davinci.slam.records import RecordError, decode_record, encode_record
 
 SMALL = dict(particles=4, tasks=2, resolution=0.1, seed=5)
@@ -36,12 +36,28 @@ def test_threads_sharing_one_island_give_the_same_trajectory(intel_prefix):
     alone = decode_record(run_map_task(task, intel_prefix, threads=1), "island")
     shared = decode_record(run_map_task(task, intel_prefix, threads=2), "island")
     uneven = decode_record(run_map_task(task, intel_prefix, threads=3), "island")
-    for name in ("poses", "accumulated", "trajectories", "tables", "tiles"):
+    for name in ("poses", "accumulated", "trajectories", "tables", "tiles", "calibration"):
         np.testing.assert_array_equal(alone[1][name], shared[1][name])
         np.testing.assert_array_equal(alone[1][name], uneven[1][name])
     # The local backend gives a lone task both cores as threads: still the same run.
     pooled = run_mapping(intel_prefix, config, get_backend("local", workers=2))
     np.testing.assert_array_equal(pooled.trajectory[:, 1:], alone[1]["trajectories"][0])
+
+
+def test_each_island_of_the_next_pass_continues_its_odometry_calibration(intel_prefix):
+    config = SlamConfig(**SMALL, passes=2)
+    islands = [run_map_task(task, intel_prefix) for task in plan_first_pass(config, 60)]
+    learnt = [decode_record(island, "island")[1]["calibration"] for island in islands]
+    assert not np.array_equal(learnt[0], learnt[1])  # each island learns its own
+    next_tasks = next_pass_tasks(run_reduce(islands))
+    for task, calibration in zip(next_tasks, learnt, strict=True):
+        np.testing.assert_array_equal(
+            decode_record(task, "map_task")[1]["calibration"], calibration
+        )
+    # The second pass starts from there: its estimate has seen both windows.
+    meta, _ = decode_record(run_map_task(next_tasks[0], intel_prefix), "island")
+    first_meta, _ = decode_record(islands[0], "island")
+    assert meta["odometry_calibration"] != first_meta["odometry_calibration"]
 
 
 def test_the_result_has_one_pose_per_scan_and_a_report(intel_prefix):

@@ -8,7 +8,6 @@ from davinci.eval import ate_rmse
 from davinci.pipeline.single import run_mapping
 from davinci.sim import simulate
 from davinci.sim.odometry import OdometryErrors
-from davinci.sim.world import World, box, make_world
 from davinci.slam.config import SlamConfig
 from davinci.slam.odometry_calibration import (
     OdometryCalibration,
@@ -126,26 +125,15 @@ def test_the_matched_increment_is_measured_along_the_direction_of_travel():
     assert along[0] == pytest.approx(-0.5)
 
 
-def featureless_corridor_ring() -> World:
-    """A 30 m x 8 m ring corridor, 2 m wide, with plain walls: only the two 4 m end legs (and a
-    cabinet in one of them) show a laser with a 10 m range where along the corridor it is."""
-    walls = box(0, 0, 30, 8) + box(2, 2, 28, 6) + box(0, 3.0, 0.4, 3.6) + box(1.6, 4.4, 2.0, 5.0)
-    corners = [(1, 1), (29, 1), (29, 7), (1, 7)]
-    return make_world("featureless-corridor", walls, corners, "test", corner_radius=0.6)
-
-
 def test_a_corridor_run_with_2_percent_long_odometry_is_closer_to_the_truth_calibrated():
-    simulation = simulate(
-        featureless_corridor_ring(),
-        0,
-        max_range=10.0,
-        odometry=OdometryErrors(scale_error=0.02, turn_scale_error=0.01, heading_drift=0.001),
-    )
-    errors = {}
+    # The corridor loop's first 37 m: two corridor legs and a corner.
+    simulation = simulate("corridor-loop", 0, route_fraction=0.3, odometry=OdometryErrors(0.02))
+    errors, learnt = {}, {}
     for calibrated in (True, False):
         config = SlamConfig(particles=30, seed=0, odometry_calibration=calibrated)
         result = run_mapping(simulation.stream, config, get_backend("local"))
         errors[calibrated] = ate_rmse(result.trajectory, simulation.truth).rmse
-        learnt = result.report["odometry_calibration"]
-    assert learnt == {"distance_scale": 1.0, "turn_scale": 1.0, "heading_drift_rad_per_m": 0.0}
-    assert errors[True] < 0.8 * errors[False]
+        learnt[calibrated] = result.report["odometry_calibration"]["distance_scale"]
+    assert learnt[False] == 1.0  # off: the odometry as reported
+    assert learnt[True] == pytest.approx(1 / 1.02, abs=0.008)
+    assert errors[True] < 0.9 * errors[False]
