@@ -63,6 +63,11 @@ def test_davinci_map_writes_map_server_files_trajectory_png_and_report(tmp_path)
     report = json.loads((out / "report.json").read_text())
     assert report["scans"] == 40 and report["particles"] == 4
     assert report["config"]["alphas"] == [0.02, 0.005, 0.005, 0.02]
+    # The odometry calibration learnt (on by default) is reported with its names.
+    assert report["config"]["odometry_calibration"] is True
+    learnt = report["odometry_calibration"]
+    assert set(learnt) == {"distance_scale", "turn_scale", "heading_drift_rad_per_m"}
+    assert learnt != {"distance_scale": 1.0, "turn_scale": 1.0, "heading_drift_rad_per_m": 0.0}
     assert {"mapping", "load", "write"} <= set(report["wall_seconds"])
     assert "resample_count" in report and "peak_rss_mib" in report
     per_scan = report["seconds_per_scan"]
@@ -70,6 +75,29 @@ def test_davinci_map_writes_map_server_files_trajectory_png_and_report(tmp_path)
     start_ms = f"start {1e3 * per_scan['start']['wall']:.1f} ms wall"
     assert f"per scan: {start_ms}" in done.stdout
     assert np.isfinite(trajectory[:, 1:]).all()
+
+
+def test_davinci_map_without_odometry_calibration_takes_the_odometry_as_reported(tmp_path):
+    log = tmp_path / "intel-head.clf"
+    write_carmen(log, open_scan_stream(INTEL_LOG)[:15])
+    out = tmp_path / "out"
+    done = subprocess.run(
+        [
+            *("davinci", "map", str(log), "-o", str(out), "--particles", "2"),
+            *("--resolution", "0.1", "--no-odometry-calibration"),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert done.returncode == 0, done.stderr
+    report = json.loads((out / "report.json").read_text())
+    assert report["config"]["odometry_calibration"] is False
+    assert report["odometry_calibration"] == {
+        "distance_scale": 1.0,
+        "turn_scale": 1.0,
+        "heading_drift_rad_per_m": 0.0,
+    }
 
 
 def test_davinci_map_names_a_missing_input(tmp_path):

@@ -50,7 +50,8 @@ class SlamConfig:
     these model as 3.1 deg and 0.054 m (GMapping's: 6.2 deg, 0.108 m). Every particle hill-climbs
     from its motion sample, so a spread twice too wide only scatters them over the matcher's local
     optima: ATE over 24 seeds 0.045-0.128 m with GMapping's, 0.060-0.096 m with these
-    (docs/slam.md). Calibrate them for another robot with ``--odometry-noise``."""
+    (docs/slam.md). These are the random part; the systematic part (scale, drift) is learnt
+    online (``odometry_calibration``). Set them for another robot with ``--odometry-noise``."""
 
     odometry_calibration: bool = True
     """Learn the odometry's distance scale, turn scale and heading drift from the scan-matched
