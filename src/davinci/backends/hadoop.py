@@ -38,6 +38,7 @@ from davinci.slam.records import decode_record
 from davinci.store import BagStore
 from davinci.store.bag_info import sha256_of
 from davinci.store.hdfs import HdfsArea
+from davinci.team.mapreduce import is_continuation
 
 ENVIRONMENT_CACHE = Path.home() / ".cache" / "davinci"
 """Where the packed task environments are kept between runs (one per content)."""
@@ -135,7 +136,8 @@ class HadoopBackend:
                 self._environment(),
                 faults=self.faults,
                 map_attempts=self.map_attempts,
-                job_name=f"davinci-fastslam {self.run_id} team of {len(sources)}",
+                job_name=f"davinci-fastslam {self.run_id} team of {len(sources)}"
+                + (" continuation" if is_continuation(job.tasks[0], "map_task") else ""),
                 team=TeamReduce(job.team.to_dict(), base_uri),
                 # every task maps its whole batch in the one pass
                 expected_scans=sum(

@@ -10,21 +10,29 @@ from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
 from davinci.backends import PassJob, TeamJob
 from davinci.io import ScanStream
-from davinci.slam.mapreduce import run_map_task, run_reduce
+from davinci.maps import OccupancyMap
+from davinci.slam.mapreduce import run_reduce
 from davinci.slam.records import decode_record
-from davinci.team.mapreduce import run_team_reduce
+from davinci.team.mapreduce import run_team_reduce, run_team_task
 
 PROGRESS_POLL_SECONDS = 0.2
 
 _worker_streams: list[ScanStream] = []
+_worker_base: OccupancyMap | None = None
 _worker_progress: multiprocessing.Queue | None = None
 _worker_threads = 1
 
 
-def _start_worker(streams: list[ScanStream], progress: multiprocessing.Queue, threads: int) -> None:
-    # The streams are shipped once per worker process, not once per task.
-    global _worker_streams, _worker_progress, _worker_threads
-    _worker_streams, _worker_progress, _worker_threads = streams, progress, threads
+def _start_worker(
+    streams: list[ScanStream],
+    base: OccupancyMap | None,
+    progress: multiprocessing.Queue,
+    threads: int,
+) -> None:
+    # The streams (and the base map) are shipped once per worker process, not once per task.
+    global _worker_streams, _worker_base, _worker_progress, _worker_threads
+    _worker_streams, _worker_base = streams, base
+    _worker_progress, _worker_threads = progress, threads
 
 
 def _stream_of(record: bytes, streams: list[ScanStream]) -> ScanStream:
@@ -34,7 +42,7 @@ def _stream_of(record: bytes, streams: list[ScanStream]) -> ScanStream:
 
 def _run_task_in_worker(record: bytes) -> bytes:
     stream = _stream_of(record, _worker_streams)
-    return run_map_task(record, stream, _worker_progress.put, _worker_threads)
+    return run_team_task(record, stream, _worker_base, _worker_progress.put, _worker_threads)
 
 
 class LocalBackend:
@@ -57,7 +65,7 @@ class LocalBackend:
         return run_reduce(self._run_map_tasks(job.tasks, [job.scans], progress))
 
     def run_team(self, job: TeamJob, progress: Callable[[int], None] | None = None) -> bytes:
-        islands = self._run_map_tasks(job.tasks, job.streams, progress)
+        islands = self._run_map_tasks(job.tasks, job.streams, progress, job.base_map)
         return run_team_reduce(islands, job.streams, job.team, job.base_map)
 
     def _run_map_tasks(
@@ -65,14 +73,16 @@ class LocalBackend:
         tasks: list[bytes],
         streams: list[ScanStream],
         progress: Callable[[int], None] | None,
+        base: OccupancyMap | None = None,
     ) -> list[bytes]:
-        """The island records of ``tasks``, in task order."""
+        """The island records of ``tasks`` (continuations on ``base``), in task order."""
         report = progress or (lambda _count: None)
         workers = min(self.workers, len(tasks))
         threads = self.workers // workers
         if workers == 1:
             return [
-                run_map_task(task, _stream_of(task, streams), report, threads) for task in tasks
+                run_team_task(task, _stream_of(task, streams), base, report, threads)
+                for task in tasks
             ]
         # fork: workers start in milliseconds with numba's compiled code already loaded, and it
         # works from any entry point (spawn re-runs an unguarded __main__, as console scripts are).
@@ -82,7 +92,7 @@ class LocalBackend:
             workers,
             mp_context=context,
             initializer=_start_worker,
-            initargs=(streams, updates, threads),
+            initargs=(streams, base, updates, threads),
         ) as pool:
             pending = {pool.submit(_run_task_in_worker, task) for task in tasks}
             futures = list(pending)

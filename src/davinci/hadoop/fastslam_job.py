@@ -9,7 +9,9 @@ runs :func:`davinci.slam.mapreduce.run_reduce` and writes the ``reduction`` reco
 the job's output in HDFS. Each map also reports when it ran, for the benchmark's overheads.
 
 A team build is one job too: each map task reads its own batch's log (task meta ``batch``) and
-the reducer runs :func:`davinci.team.mapreduce.run_team_reduce` over all batches.
+the reducer runs :func:`davinci.team.mapreduce.run_team_reduce` over all batches. Refining a
+base map, a second such job continues each batch's FastSLAM on the base map, which its map tasks
+read from the distributed cache as the reducer does.
 
 Job configuration (``-D``) read here, for each batch B (0 for a single robot's run):
 
@@ -42,10 +44,10 @@ import pydoop.mapreduce.pipes as pipes
 import davinci
 from davinci.io import ScanStream, open_scan_stream
 from davinci.maps import OccupancyMap
-from davinci.slam.mapreduce import run_map_task, run_reduce
+from davinci.slam.mapreduce import run_reduce
 from davinci.slam.records import decode_record
 from davinci.team.config import TeamConfig
-from davinci.team.mapreduce import run_team_reduce
+from davinci.team.mapreduce import is_continuation, run_team_reduce, run_team_task
 
 ISLAND_KEY = "island"
 TIMING_KEY = "timing"
@@ -115,7 +117,9 @@ class IslandMapper(api.Mapper):
             context.increment_counter(done, count)
             context.progress()  # pydoop talks to the Java side at most once a second
 
-        island = run_map_task(task, self.scans[batch], progress)
+        # A continuation's task maps its batch on top of the base map (from the cache).
+        base = load_base_map(conf) if is_continuation(task, "map_task") else None
+        island = run_team_task(task, self.scans[batch], base, progress)
         context.emit(ISLAND_KEY, island)
         timing = {
             "island": meta["island_index"],

@@ -108,6 +108,14 @@ def _island_arrays(island: Island, keep: np.ndarray) -> dict[str, np.ndarray]:
     }
 
 
+def check_planned_stream(meta: dict[str, Any], scans: ScanStream) -> None:
+    """Refuse a map task's stream unless it has as many scans as the task was planned for."""
+    if len(scans) != meta["scan_count"]:
+        raise ValueError(
+            f"map task planned for {meta['scan_count']} scans, the stream has {len(scans)}"
+        )
+
+
 def run_map_task(
     record: bytes, scans: ScanStream, progress: Progress | None = None, threads: int = 1
 ) -> bytes:
@@ -118,11 +126,8 @@ def run_map_task(
     meta, arrays = decode_record(record, "map_task")
     config = SlamConfig.from_dict(meta["config"])
     pass_index, island_index = meta["pass_index"], meta["island_index"]
-    start, stop = meta["window"]
-    if len(scans) != meta["scan_count"]:
-        raise ValueError(
-            f"map task planned for {meta['scan_count']} scans, the stream has {len(scans)}"
-        )
+    start = meta["window"][0]
+    check_planned_stream(meta, scans)
     if arrays:
         island = Island(
             poses=arrays["poses"].copy(),
@@ -139,6 +144,23 @@ def run_map_task(
     if len(island.trajectories) != start:
         raise ValueError(f"map task from scan {start} got paths of {len(island.trajectories)}")
     rng = island_rng(config, pass_index, island_index, meta.get("batch", 0))
+    final = pass_index == len(pass_windows(config, len(scans))) - 1
+    return run_island(meta, island, scans, rng, final, progress, threads)
+
+
+def run_island(
+    meta: dict[str, Any],
+    island: Island,
+    scans: ScanStream,
+    rng: np.random.Generator,
+    final: bool,
+    progress: Progress | None = None,
+    threads: int = 1,
+) -> bytes:
+    """Run ``island``'s filter over the window of ``scans`` a map task's ``meta`` names; returns
+    the ``island`` record (only the best particle's map and path if ``final``)."""
+    config = SlamConfig.from_dict(meta["config"])
+    start, stop = meta["window"]
     island_filter = IslandFilter(
         island, config, scans.max_range, scans.laser_offset, rng, threads=threads
     )
@@ -149,7 +171,6 @@ def run_map_task(
         clock.tick()
         if progress is not None:
             progress(1)
-    final = pass_index == len(pass_windows(config, len(scans))) - 1
     keep = np.array([int(np.argmax(island.accumulated))]) if final else np.arange(len(island))
     out_meta = dict(
         meta,

@@ -116,6 +116,24 @@ class ParticleMaps:
         return cls.from_tiles(tables, _zero_tiles(1))
 
     @classmethod
+    def from_dense(cls, count: int, cells: np.ndarray) -> ParticleMaps:
+        """``count`` maps that all start as ``cells`` ((H, W, CHANNELS) int8, a grid's cells
+        from row 0), sharing its tiles: a map to continue from costs one copy, not ``count``."""
+        if cells.ndim != 3 or cells.shape[2] != CHANNELS:
+            raise ValueError(f"cells must be (H, W, {CHANNELS}), got {cells.shape}")
+        height, width = cells.shape[:2]
+        rows, columns = -(-height // TILE), -(-width // TILE)
+        padded = np.zeros((rows * TILE, columns * TILE, CHANNELS), np.int8)
+        padded[:height, :width] = cells
+        grid = padded.reshape(rows, TILE, columns, TILE, CHANNELS).transpose(0, 2, 1, 3, 4)
+        grid = grid.reshape(rows * columns, TILE, TILE, CHANNELS)
+        known = grid.reshape(len(grid), -1).any(axis=1)
+        table = np.full(rows * columns, UNKNOWN, np.int32)
+        table[known] = np.arange(1, known.sum() + 1)
+        tables = np.broadcast_to(table.reshape(rows, columns), (count, rows, columns))
+        return cls.from_tiles(tables, np.concatenate([_zero_tiles(1), grid[known]]))
+
+    @classmethod
     def from_tiles(cls, tables: np.ndarray, tiles: np.ndarray) -> ParticleMaps:
         """Maps from ``tables`` into ``tiles`` as :func:`compact` gives them: tile 0 unknown,
         every other tile used by some table."""

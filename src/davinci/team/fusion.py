@@ -14,7 +14,6 @@
 
 from __future__ import annotations
 
-import math
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -31,7 +30,7 @@ from davinci.slam.known_poses import map_with_known_poses
 from davinci.team.alignment import cross_constraints, place_batch
 from davinci.team.config import TeamConfig
 from davinci.team.posegraph import optimise_poses
-from davinci.team.se2 import compose
+from davinci.team.se2 import compose, path_change
 from davinci.team.submaps import submap_at, submap_centres
 
 BASE_CONFIDENCE = 0.95
@@ -232,11 +231,7 @@ def fuse_batches(
         )
     constrained_seconds = time.perf_counter() - began
     for entry, before, after in zip(entries, predicted, poses, strict=True):
-        shift = np.hypot(*(after[:, :2] - before[:, :2]).T)
-        entry["refinement_shift_m"] = {"mean": float(shift.mean()), "max": float(shift.max())}
-        entry["refinement_turn_deg"] = float(
-            math.degrees(np.abs(np.angle(np.exp(1j * (after[:, 2] - before[:, 2])))).max())
-        )
+        entry["refinement_shift_m"], entry["refinement_turn_deg"] = path_change(before, after)
     occupancy = render(batches, poses, slam_config, base)
     report = {
         "batches": entries,

@@ -41,3 +41,11 @@ def transform_points(pose: np.ndarray, points: np.ndarray) -> np.ndarray:
     cos, sin = np.cos(pose[2]), np.sin(pose[2])
     rotation = np.array([[cos, -sin], [sin, cos]])
     return np.asarray(points, dtype=np.float64) @ rotation.T + pose[:2]
+
+
+def path_change(before: np.ndarray, after: np.ndarray) -> tuple[dict[str, float], float]:
+    """How far ``after`` (N, 3) moved each pose of ``before``: ({"mean", "max"} metres, the
+    largest turn in degrees)."""
+    shift = np.hypot(*(after[:, :2] - before[:, :2]).T)
+    turn = np.abs(wrap_angle(after[:, 2] - before[:, 2])).max()
+    return {"mean": float(shift.mean()), "max": float(shift.max())}, float(np.degrees(turn))
