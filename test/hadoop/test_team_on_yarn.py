@@ -64,3 +64,8 @@ def test_a_team_runs_as_one_job_with_a_map_task_per_robot_and_matches_local(
         refined_yarn.trajectories["robot2"], refined_local.trajectories["robot2"]
     )
     np.testing.assert_array_equal(refined_yarn.occupancy.data, refined_local.occupancy.data)
+    # Both ran the continuation on the base map, on YARN as a second job of map tasks.
+    assert (
+        refined_yarn.report["continuation"]["ran"] and refined_local.report["continuation"]["ran"]
+    )
+    assert len(backend.pass_results) == 3  # the team above, then placement and continuation

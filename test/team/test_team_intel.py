@@ -114,6 +114,13 @@ def test_a_second_batch_refines_the_first_as_accurately(two_batches) -> None:
     assert score.rot_mean_deg <= ROTATION_TARGET
     placement = refined.report["team"]["batches"][0]["placement"]
     assert len(placement["matches"]) >= 2 and refined.report["refines_base_map"]
+    # SLAM continued from the base map: where the second half revisits the first half's area,
+    # its path lies on the base map's walls.
+    (continued,) = refined.report["continuation"]["batches"]
+    print(f"continuation: {continued}")
+    assert refined.report["continuation"]["ran"]
+    assert continued["overlap_scans"] >= 0.3 * continued["scans"]
+    assert continued["match_score_mean"] >= 0.8
 
 
 def test_cells_the_second_batch_never_saw_are_unchanged(two_batches) -> None:

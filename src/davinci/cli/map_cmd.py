@@ -17,7 +17,7 @@ from davinci.io.bag import bag_robots
 from davinci.maps import read_map_server
 from davinci.pipeline.outputs import write_outputs, write_team_outputs
 from davinci.pipeline.single import MappingResult, run_mapping
-from davinci.pipeline.team import TeamResult, run_team_mapping
+from davinci.pipeline.team import TeamResult, run_team_mapping, scans_to_filter
 from davinci.slam.config import MODES, SlamConfig
 from davinci.store.hdfs import HdfsUnavailableError
 
@@ -158,7 +158,7 @@ def run(args: argparse.Namespace) -> int:
         streams = open_batches(args.inputs, args.robot, getattr(backend, "open_input", None))
         base_map = read_map_server(args.base_map) if args.base_map else None
         load_seconds = time.perf_counter() - began
-        total = sum(len(stream) for stream in streams) * config.island_count
+        total = scans_to_filter(streams, config, base_map is not None)
         with tqdm(total=total, unit="scan", desc="FastSLAM", smoothing=0.05) as bar:
             if len(streams) == 1 and base_map is None:
                 result = run_mapping(streams[0], config, backend, progress=bar.update)
@@ -224,13 +224,24 @@ def team_summary(result: TeamResult) -> list[str]:
     report, occupancy = result.report, result.occupancy
     height, width = occupancy.data.shape
     scans = ", ".join(f"{robot} {count}" for robot, count in report["scans"].items())
-    return [
+    lines = [
         f"scans: {scans} in {report['wall_seconds']['mapping']:.1f} s of mapping on the "
         f"{report['backend']} backend",
         f"particles: {report['particles']} per batch in {report['map_tasks']} map task(s)",
         f"map: {width}x{height} cells at {occupancy.resolution} m/cell "
         f"({width * occupancy.resolution:.1f} m x {height * occupancy.resolution:.1f} m)",
     ]
+    if report["continuation"]["ran"]:
+        lines += [
+            f"continued from the base map: {entry['robot']} scores "
+            + (
+                f"{entry['match_score_mean']:.2f} on it over {entry['overlap_scans']} scans"
+                if entry["overlap_scans"]
+                else "nothing on it (no scan overlaps it)"
+            )
+            for entry in report["continuation"]["batches"]
+        ]
+    return lines
 
 
 def open_batches(

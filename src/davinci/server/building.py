@@ -15,7 +15,7 @@ from davinci.io import ScanStream
 from davinci.maps import OccupancyMap
 from davinci.pipeline.outputs import write_outputs, write_team_outputs
 from davinci.pipeline.single import run_mapping
-from davinci.pipeline.team import run_team_mapping
+from davinci.pipeline.team import run_team_mapping, scans_to_filter
 from davinci.slam.config import SlamConfig
 
 
@@ -30,7 +30,7 @@ def build_map_files(
     """Run FastSLAM on each robot's stream with a job's ``settings`` (then the team reduce if
     there are several, or a ``base_map`` to refine); write the map files to ``outdir``."""
     config = SlamConfig.from_dict(settings)
-    total = sum(len(stream) for stream in streams) * config.island_count
+    total = scans_to_filter(streams, config, base_map is not None)
     done = 0
     where = ""
 
