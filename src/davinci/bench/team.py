@@ -69,6 +69,23 @@ def _row(name: str, run: dict, single: dict, scores: tuple) -> str:
     )
 
 
+def continuation_summary(refinement: dict) -> str:
+    """What SLAM continuing from the base map cost and how its path fits the base map."""
+    report = refinement["report"]
+    continuation = report["continuation"]
+    (entry,) = continuation["batches"]
+    return (
+        f"The refinement (v2) continues the batch's FastSLAM from v1's map: that second job took "
+        f"{continuation['seconds']['job']:.1f} s of the v2 build's "
+        f"{report['wall_seconds']['mapping']:.1f} s of mapping; its path scores "
+        f"{entry['match_score_mean']:.3f} (mean) against v1's map over the "
+        f"{entry['overlap_scans']} of {entry['scans']} scans that overlap it, and it moved the "
+        f"placed path by {entry['shift_from_placed_m']['mean']:.3f} m on average "
+        f"({entry['shift_from_placed_m']['max']:.3f} m, {entry['turn_from_placed_deg']:.2f} deg "
+        "at most)."
+    )
+
+
 def simulated_team(folder: Path) -> str:
     """Three robots on different routes in each world: ATE per robot with ONE team transform."""
     from davinci.eval.ate import align_rigid_2d
@@ -155,6 +172,8 @@ def run() -> str:
             _row("2 batches (v1, then v2 refines it)", combined, single, relation_scores(both))
         )
         print(rows[-1], flush=True)
+        continued = continuation_summary(version2)
+        print(continued, flush=True)
         simulated = simulated_team(folder)
     table = "\n".join(
         [
@@ -172,8 +191,9 @@ def run() -> str:
         "(`--base-map`), against one robot mapping the whole log in the same run. Targets "
         "(issue 12): relations at most 0.035 m / 0.6 deg over all 92; placement is the team "
         "reduce's global registration. The localization latency is in its own section.\n\n"
-        f"{table}\n\nThree simulated robots on different routes (70 % of the loop each from "
-        "its own start, the third the other way round), odometry re-based to unknown starts; "
-        "ATE per robot after ONE rigid transform for the whole team (target 0.10 m):\n\n"
+        f"{table}\n\n{continued}\n\nThree simulated robots on different routes (70 % of the "
+        "loop each from its own start, the third the other way round), odometry re-based to "
+        "unknown starts; ATE per robot after ONE rigid transform for the whole team "
+        "(target 0.10 m):\n\n"
         f"{simulated}"
     )
