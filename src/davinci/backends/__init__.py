@@ -31,7 +31,8 @@ class PassJob:
 @dataclass(frozen=True)
 class TeamJob:
     """A team build: every batch's map tasks (meta ``batch`` indexes ``streams``), the team
-    reduce's settings, and the map it refines (None: a new map)."""
+    reduce's settings, and the map it refines (None: a new map). Refining, a second such job
+    carries the continuation's tasks, which map each batch on top of ``base_map``."""
 
     tasks: list[bytes]
     streams: list[ScanStream]
