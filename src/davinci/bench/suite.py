@@ -95,6 +95,11 @@ CLUTTERED_LASER = BeamNoise(
 unmodelled obstacles 0.4 m wide within 6 m per scan."""
 
 
+def _odometry_text(errors: OdometryErrors) -> str:
+    drift = math.degrees(errors.heading_drift)
+    return f"odometry scale error {errors.scale_error:+.1%}, heading drift {drift:+.2f} deg/m"
+
+
 @dataclass(frozen=True)
 class CaseData:
     """One case at one seed, on disk: the log both systems map, its ground truth, relations."""
@@ -117,7 +122,7 @@ class SimulatedCase:
 
     @property
     def description(self) -> str:
-        return f"simulated {self.world}, odometry scale {self.odometry.scale_error:+.1%}"
+        return f"simulated {self.world} world, {_odometry_text(self.odometry)}"
 
     def stream_and_truth(self, seed: int) -> tuple[ScanStream, np.ndarray, Path | None]:
         """The scans with faulty odometry, the (N, 4) truth, and no relations file (rule-made)."""
@@ -148,8 +153,7 @@ class SemiRealCase:
     @property
     def description(self) -> str:
         thinned = f", every {self.every}th scan" if self.every > 1 else ""
-        scale = self.odometry.scale_error
-        return f"real scans of {self.log.name}{thinned}, odometry scale {scale:+.1%}"
+        return f"real scans of {self.log.name}{thinned}, {_odometry_text(self.odometry)}"
 
     def stream_and_truth(self, seed: int) -> tuple[ScanStream, np.ndarray, Path | None]:
         stream = open_scan_stream(self.log)
