@@ -50,7 +50,13 @@ class SlamConfig:
     these model as 3.1 deg and 0.054 m (GMapping's: 6.2 deg, 0.108 m). Every particle hill-climbs
     from its motion sample, so a spread twice too wide only scatters them over the matcher's local
     optima: ATE over 24 seeds 0.045-0.128 m with GMapping's, 0.060-0.096 m with these
-    (docs/slam.md). Calibrate them for another robot with ``--odometry-noise``."""
+    (docs/slam.md). These are the random part; the systematic part (scale, drift) is learnt
+    online (``odometry_calibration``). Set them for another robot with ``--odometry-noise``."""
+
+    odometry_calibration: bool = True
+    """Learn the odometry's distance scale, turn scale and heading drift from the scan-matched
+    motion as the run goes and correct the odometry with them before the motion model samples
+    it (davinci.slam.odometry_calibration; rbpf mode with scan matching only)."""
 
     # Inverse range-sensor model (Table 9.2) in log-odds (stored in steps of 0.1, at most 12.7),
     # and the range used for mapping.
@@ -73,6 +79,10 @@ class SlamConfig:
     linear_step: float = 0.05
     angular_step: float = 0.05
     refinements: int = 5
+    """Step halvings of the hill climb (GMapping's iterations). Each of the last ones costs some
+    13 % of the matcher's scores, but fewer lost accuracy: 4 kept Intel's 30-particle seeds 0-9
+    (ATE 0.057-0.092 m) but took the 100-particle run to ATE 0.40 m (0.069 m with 5), 3 lost
+    seed 8 (ATE 0.133 m), 2 the rotations (0.53-0.56 deg; docs/slam.md)."""
     kernel_size: int = 1
     match_sigma: float = 0.005
     """m^2 in the matcher's exp(-d^2 / sigma) per beam. GMapping's 0.05 m^2 is nearly flat over a

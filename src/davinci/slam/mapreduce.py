@@ -10,13 +10,16 @@ Records (see :mod:`davinci.slam.records`):
 
 - ``map_task``: meta ``config, pass_index, island_index, window [start, stop), scan_count``;
   arrays, for passes after the first: ``poses (K,3) accumulated (K,) tables (K,rows,columns)
-  int32 tiles (N,16,16,4) int8 geometry (5,) trajectories (K,start,3) last_odom (3,)`` (the maps
-  as tile tables into the tiles they use, see davinci.slam.tiles).
-- ``island``: meta as the task plus ``resample_count, neff_history, filter_seconds,
-  seconds_per_scan`` (davinci.slam.scan_clock); arrays
-  ``poses log_weights accumulated geometry last_odom`` for all K particles, and ``tables``,
-  ``tiles`` and ``trajectories`` for all of them if another pass follows, else only for the
-  island's best.
+  int32 tiles (N,16,16,4) int8 geometry (5,) trajectories (K,start,3) last_odom (3,)
+  calibration (12,)`` (the maps as tile tables into the tiles they use, see davinci.slam.tiles;
+  the island's odometry calibration, davinci.slam.odometry_calibration, which island i of the
+  next pass continues).
+- ``island``: meta as the task plus ``resample_count, neff_history, odometry_calibration
+  [distance scale, turn scale, heading drift rad/m], filter_seconds, seconds_per_scan``
+  (davinci.slam.scan_clock); arrays
+  ``poses log_weights accumulated geometry last_odom calibration`` for all K particles, and
+  ``tables``, ``tiles`` and ``trajectories`` for all of them if another pass follows, else only
+  for the island's best.
 - ``reduction``: meta ``pass_index, final, best {island, particle, accumulated}, islands [stats]``;
   arrays ``trajectory (stop,3) map (H,W) int8 geometry (5,)`` of the best particle, and
   ``next_task_<i>`` (uint8 bytes of the next pass's map task records) unless final.
@@ -38,6 +41,7 @@ from davinci.io import ScanStream
 from davinci.slam.config import SlamConfig
 from davinci.slam.grid import LOG_ODDS, GridGeometry
 from davinci.slam.island import Island, IslandFilter
+from davinci.slam.odometry_calibration import OdometryCalibration
 from davinci.slam.paths import ParticlePaths
 from davinci.slam.records import decode_record, encode_record
 from davinci.slam.resampling import low_variance_resample, normalized_weights
@@ -102,10 +106,19 @@ def _island_arrays(island: Island, keep: np.ndarray) -> dict[str, np.ndarray]:
         "accumulated": island.accumulated,
         "geometry": np.array(island.geometry.to_list()),
         "last_odom": island.last_odom,
+        "calibration": island.calibration.to_array(),
         "tables": tables,
         "tiles": tiles,
         "trajectories": island.trajectories.of(keep),
     }
+
+
+def check_planned_stream(meta: dict[str, Any], scans: ScanStream) -> None:
+    """Refuse a map task's stream unless it has as many scans as the task was planned for."""
+    if len(scans) != meta["scan_count"]:
+        raise ValueError(
+            f"map task planned for {meta['scan_count']} scans, the stream has {len(scans)}"
+        )
 
 
 def run_map_task(
@@ -118,11 +131,8 @@ def run_map_task(
     meta, arrays = decode_record(record, "map_task")
     config = SlamConfig.from_dict(meta["config"])
     pass_index, island_index = meta["pass_index"], meta["island_index"]
-    start, stop = meta["window"]
-    if len(scans) != meta["scan_count"]:
-        raise ValueError(
-            f"map task planned for {meta['scan_count']} scans, the stream has {len(scans)}"
-        )
+    start = meta["window"][0]
+    check_planned_stream(meta, scans)
     if arrays:
         island = Island(
             poses=arrays["poses"].copy(),
@@ -132,6 +142,7 @@ def run_map_task(
             geometry=GridGeometry.from_list(arrays["geometry"]),
             trajectories=ParticlePaths(arrays["trajectories"]),
             last_odom=arrays["last_odom"],
+            calibration=OdometryCalibration.from_array(arrays["calibration"]),
         )
     else:
         size = config.island_sizes()[island_index]
@@ -139,6 +150,23 @@ def run_map_task(
     if len(island.trajectories) != start:
         raise ValueError(f"map task from scan {start} got paths of {len(island.trajectories)}")
     rng = island_rng(config, pass_index, island_index, meta.get("batch", 0))
+    final = pass_index == len(pass_windows(config, len(scans))) - 1
+    return run_island(meta, island, scans, rng, final, progress, threads)
+
+
+def run_island(
+    meta: dict[str, Any],
+    island: Island,
+    scans: ScanStream,
+    rng: np.random.Generator,
+    final: bool,
+    progress: Progress | None = None,
+    threads: int = 1,
+) -> bytes:
+    """Run ``island``'s filter over the window of ``scans`` a map task's ``meta`` names; returns
+    the ``island`` record (only the best particle's map and path if ``final``)."""
+    config = SlamConfig.from_dict(meta["config"])
+    start, stop = meta["window"]
     island_filter = IslandFilter(
         island, config, scans.max_range, scans.laser_offset, rng, threads=threads
     )
@@ -149,7 +177,6 @@ def run_map_task(
         clock.tick()
         if progress is not None:
             progress(1)
-    final = pass_index == len(pass_windows(config, len(scans))) - 1
     keep = np.array([int(np.argmax(island.accumulated))]) if final else np.arange(len(island))
     out_meta = dict(
         meta,
@@ -158,6 +185,7 @@ def run_map_task(
         kept=keep.tolist(),
         resample_count=island.resample_count,
         neff_history=island.neff_history,
+        odometry_calibration=island.calibration.estimate.tolist(),
         filter_seconds=time.perf_counter() - began,
         seconds_per_scan=clock.summary(),
     )
@@ -219,6 +247,7 @@ def _reseed(
                     "geometry": np.array(union.to_list()),
                     "trajectories": trajectories[mine],
                     "last_odom": islands[0][1]["last_odom"],
+                    "calibration": islands[island_index][1]["calibration"],
                 },
             )
         )
@@ -250,14 +279,15 @@ def rank_islands(records: list[bytes]) -> tuple[list[Summary], int, int]:
 
 
 def island_stats(summaries: list[Summary]) -> list[dict[str, Any]]:
-    """What the report shows of each island: particles, resamplings, N_eff, filter time and
-    seconds per scan at the start and the end."""
+    """What the report shows of each island: particles, resamplings, N_eff, the odometry
+    calibration learnt, filter time and seconds per scan at the start and the end."""
     return [
         {
             "island_index": meta["island_index"],
             "particles": len(arrays["accumulated"]),
             "resample_count": meta["resample_count"],
             "neff_history": meta["neff_history"],
+            "odometry_calibration": meta["odometry_calibration"],
             "filter_seconds": meta["filter_seconds"],
             "seconds_per_scan": meta["seconds_per_scan"],
         }

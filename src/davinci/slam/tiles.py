@@ -24,6 +24,9 @@ from numba import njit
 from davinci.slam.grid import CHANNELS, TILE, TILE_SHIFT, GridGeometry
 
 TILE_MASK = TILE - 1
+TILE_VALUES = TILE * TILE * CHANNELS
+"""int8 values per tile: tile t's cells are values [t * TILE_VALUES, (t + 1) * TILE_VALUES) of
+``tiles.reshape(-1)``."""
 UNKNOWN = 0
 """The all-zero tile; its reference count is EVERYONE, never counted up or down."""
 EVERYONE = 2**30
@@ -44,6 +47,18 @@ def cell_value(table: np.ndarray, tiles: np.ndarray, row: int, column: int, chan
     return tiles[
         table[row >> TILE_SHIFT, column >> TILE_SHIFT], row & TILE_MASK, column & TILE_MASK, channel
     ]
+
+
+@njit(cache=True, inline="always")
+def cell_start(table_cells: np.ndarray, tile_columns: int, row: int, column: int) -> int:
+    """Where cell (row, column)'s first channel is in ``tiles.reshape(-1)``, for the map whose
+    ``table.reshape(-1)`` is ``table_cells`` (``tile_columns`` = table.shape[1]).
+
+    Inlined (numba IR), so a kernel pays no call per cell.
+    """
+    tile = table_cells[(row >> TILE_SHIFT) * tile_columns + (column >> TILE_SHIFT)]
+    in_tile = ((row & TILE_MASK) << TILE_SHIFT) + (column & TILE_MASK)
+    return tile * TILE_VALUES + in_tile * CHANNELS
 
 
 @njit(cache=True)
@@ -114,6 +129,24 @@ class ParticleMaps:
         """``count`` maps of nothing but unknown cells."""
         tables = np.full((count, *table_shape(geometry)), UNKNOWN, np.int32)
         return cls.from_tiles(tables, _zero_tiles(1))
+
+    @classmethod
+    def from_dense(cls, count: int, cells: np.ndarray) -> ParticleMaps:
+        """``count`` maps that all start as ``cells`` ((H, W, CHANNELS) int8, a grid's cells
+        from row 0), sharing its tiles: a map to continue from costs one copy, not ``count``."""
+        if cells.ndim != 3 or cells.shape[2] != CHANNELS:
+            raise ValueError(f"cells must be (H, W, {CHANNELS}), got {cells.shape}")
+        height, width = cells.shape[:2]
+        rows, columns = -(-height // TILE), -(-width // TILE)
+        padded = np.zeros((rows * TILE, columns * TILE, CHANNELS), np.int8)
+        padded[:height, :width] = cells
+        grid = padded.reshape(rows, TILE, columns, TILE, CHANNELS).transpose(0, 2, 1, 3, 4)
+        grid = grid.reshape(rows * columns, TILE, TILE, CHANNELS)
+        known = grid.reshape(len(grid), -1).any(axis=1)
+        table = np.full(rows * columns, UNKNOWN, np.int32)
+        table[known] = np.arange(1, known.sum() + 1)
+        tables = np.broadcast_to(table.reshape(rows, columns), (count, rows, columns))
+        return cls.from_tiles(tables, np.concatenate([_zero_tiles(1), grid[known]]))
 
     @classmethod
     def from_tiles(cls, tables: np.ndarray, tiles: np.ndarray) -> ParticleMaps:
