@@ -235,7 +235,16 @@ def test_services_outside_the_allow_list_are_not_offered(gateway):
 def test_latched_topic_reads(gateway, built_map, server_state):
     answer = api(gateway, "GET", "/topics/davinci/map_metadata")
     assert answer.status == 200, answer.body
-    expected = served_map(server_state, built_map["job"]["map_version"])
+    # The topic latches the newest map of any name: "lab" (built by an earlier test, in the
+    # background) may have been published after "building". Its load time names the version.
+    (latched,) = [
+        info
+        for info in api(gateway, "GET", "/maps").json()["maps"]
+        if info["created"] == answer.json()["map_load_time"]
+    ]
+    expected = read_map_server(
+        server_state / "maps" / latched["name"] / str(latched["version"]) / "map.yaml"
+    )
     assert (answer.json()["width"], answer.json()["height"]) == (expected.width, expected.height)
     binary = api(
         gateway,
