@@ -590,7 +590,9 @@ def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
     parser.add_argument("--out", type=Path, default=DEFAULT_OUT, help="maps, PNGs, results.json")
     parser.add_argument("--cache", type=Path, default=DEFAULT_CACHE, help="logs, GMapping results")
     parser.add_argument(
-        "--map-args", default="", help="further davinci map options, e.g. '--beam-skip 1'"
+        "--map-args",
+        default="",
+        help="further davinci map options, e.g. --map-args='--beam-skip 1' (with =)",
     )
     parser.add_argument(
         "--docs",
