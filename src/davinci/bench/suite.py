@@ -47,6 +47,7 @@ from davinci.maps.map_server import read_map_server
 from davinci.maps.render import render_png
 from davinci.sim import BeamNoise, OdometryErrors, simulate
 from davinci.sim.semireal import with_synthetic_odometry
+from davinci.team.se2 import transform_points
 
 ROOT = Path(__file__).resolve().parents[3]
 SHARED = ROOT.parent / "shared" / "datasets"
@@ -354,11 +355,9 @@ def run_gmapping(data: CaseData, seed: int, settings: Settings) -> tuple[Score, 
 
 def moved_onto(trajectory: np.ndarray, frame: np.ndarray) -> np.ndarray:
     """``trajectory`` moved by the rigid transform that best lays it onto ``frame``."""
-    x, y, theta = ate_rmse(trajectory, frame).alignment
-    cos, sin = math.cos(theta), math.sin(theta)
+    alignment = np.array(ate_rmse(trajectory, frame).alignment)
     moved = trajectory.copy()
-    moved[:, 1] = cos * trajectory[:, 1] - sin * trajectory[:, 2] + x
-    moved[:, 2] = sin * trajectory[:, 1] + cos * trajectory[:, 2] + y
+    moved[:, 1:3] = transform_points(alignment, trajectory[:, 1:3])
     return moved
 
 

@@ -29,6 +29,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from davinci.slam.motion import wrap_angle
+
 PRIOR_MEAN = np.array([1.0, 1.0, 0.0])
 """Distance scale, turn scale, heading drift (rad/m) of a calibrated robot."""
 PRIOR_STD = np.array([0.05, 0.05, 0.02])
@@ -53,7 +55,7 @@ def particle_increments(
     heading = before[:, 2] + odometry[0]
     moved = after[:, :2] - before[:, :2]
     along = moved[:, 0] * np.cos(heading) + moved[:, 1] * np.sin(heading)
-    turn = (after[:, 2] - before[:, 2] + np.pi) % (2.0 * np.pi) - np.pi
+    turn = wrap_angle(after[:, 2] - before[:, 2])
     return along, turn
 
 
