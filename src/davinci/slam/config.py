@@ -57,6 +57,10 @@ class SlamConfig:
     """Learn the odometry's distance scale, turn scale and heading drift from the scan-matched
     motion as the run goes and correct the odometry with them before the motion model samples
     it (davinci.slam.odometry_calibration; rbpf mode with scan matching only)."""
+    fit_motion_noise: bool = False
+    """With the calibration on, sample the motion model with alphas fitted online from the
+    matched residuals (davinci.slam.motion_noise, the configured alphas its prior) instead of
+    the configured ones."""
 
     # Inverse range-sensor model (Table 9.2) in log-odds (stored in steps of 0.1, at most 12.7),
     # and the range used for mapping.

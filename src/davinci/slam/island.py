@@ -135,7 +135,7 @@ class IslandFilter:
             applied = island.calibration.corrected(odometry) if self.calibrating else odometry
             before = island.poses
             island.poses = sample_motion_model_odometry(
-                applied, island.poses, self.config.alphas, self.rng
+                applied, island.poses, self.motion_alphas, self.rng
             )
             sampled = island.poses.copy()
             log_likelihoods = self._propose_and_weigh(scan)
@@ -155,6 +155,13 @@ class IslandFilter:
         config = self.config
         return config.odometry_calibration and config.mode == "rbpf" and config.scan_matching
 
+    @property
+    def motion_alphas(self) -> tuple[float, float, float, float]:
+        """The motion model's noise: the configured alphas, or those fitted so far."""
+        if self.calibrating and self.config.fit_motion_noise:
+            return self.island.calibration.noise.alphas(self.config.alphas)
+        return self.config.alphas
+
     def _calibrate(
         self,
         odometry: tuple[float, float, float],
@@ -169,6 +176,7 @@ class IslandFilter:
             odometry,
             particle_increments(before, sampled, applied),
             particle_increments(before, island.poses, applied),
+            self.config.alphas,
         )
 
     def start_maps(self, scan: Scan) -> None:

@@ -25,11 +25,13 @@ map task records carry from pass to pass.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from davinci.slam.motion import wrap_angle
+from davinci.slam.motion_noise import STATE_SIZE as NOISE_STATE_SIZE
+from davinci.slam.motion_noise import MotionNoiseFit
 
 PRIOR_MEAN = np.array([1.0, 1.0, 0.0])
 """Distance scale, turn scale, heading drift (rad/m) of a calibrated robot."""
@@ -42,8 +44,14 @@ of one on the other) sees nothing of the increment: that step is no evidence."""
 LEAST_FOLLOWED = 0.05
 """The slope counted at least: with 30 particles a slope under it is the sampling noise of a
 matcher that saw the increment well, and 1/slope must not blow up."""
-STATE_SIZE = 12
-"""3x3 information matrix and 3-vector information, flattened."""
+GATE_STD = np.array([0.004, 0.004, 0.001])
+"""Posterior standard deviations under which a learnt parameter is applied; before, the robot
+counts as calibrated in it. Early in a run a few turns seen in one room put the turn scale at
+0.89-0.97 with a wide posterior, and applying that cost more than it gained (docs/slam.md)."""
+LIMIT = np.array([0.1, 0.1, 0.02])
+"""Largest correction applied: 10 % on the scales, 1.1 deg per metre of drift."""
+STATE_SIZE = 12 + NOISE_STATE_SIZE
+"""3x3 information matrix and 3-vector information, flattened, then the motion noise fit's."""
 
 
 def particle_increments(
@@ -67,6 +75,8 @@ class OdometryCalibration:
     """(3, 3) inverse covariance of the estimate."""
     information_vector: np.ndarray
     """(3,) information matrix times the estimate."""
+    noise: MotionNoiseFit = field(default_factory=MotionNoiseFit.unfitted)
+    """The random part of the odometry error, fitted from the same residuals."""
 
     @classmethod
     def uncalibrated(cls) -> OdometryCalibration:
@@ -79,22 +89,33 @@ class OdometryCalibration:
         state = np.asarray(state, dtype=np.float64)
         if state.shape != (STATE_SIZE,):
             raise ValueError(f"odometry calibration state must have {STATE_SIZE} values")
-        return cls(state[:9].reshape(3, 3).copy(), state[9:].copy())
+        noise = MotionNoiseFit.from_array(state[12:])
+        return cls(state[:9].reshape(3, 3).copy(), state[9:12].copy(), noise)
 
     def to_array(self) -> np.ndarray:
-        return np.concatenate([self.information.ravel(), self.information_vector])
+        return np.concatenate(
+            [self.information.ravel(), self.information_vector, self.noise.to_array()]
+        )
 
     @property
     def estimate(self) -> np.ndarray:
         """(distance scale, turn scale, heading drift in rad/m): the posterior mean."""
         return np.linalg.solve(self.information, self.information_vector)
 
+    @property
+    def applied(self) -> np.ndarray:
+        """The estimate as :meth:`corrected` applies it: each parameter only once its posterior
+        standard deviation is under GATE_STD, and by at most LIMIT."""
+        settled = np.sqrt(np.diag(np.linalg.inv(self.information))) <= GATE_STD
+        change = np.clip(self.estimate - PRIOR_MEAN, -LIMIT, LIMIT)
+        return PRIOR_MEAN + np.where(settled, change, 0.0)
+
     def corrected(self, odometry: tuple[float, float, float]) -> tuple[float, float, float]:
         """The odometry deltas (rot1, trans, rot2) as the robot really moved, by the estimate:
         the inverse of the systematic error of the model above, the drift split over both
         rotations."""
         rot1, trans, rot2 = odometry
-        scale, turn_scale, drift = self.estimate
+        scale, turn_scale, drift = self.applied
         return (
             turn_scale * rot1 + drift * trans / 2,
             scale * trans,
@@ -106,16 +127,38 @@ class OdometryCalibration:
         odometry: tuple[float, float, float],
         sampled: tuple[np.ndarray, np.ndarray],
         matched: tuple[np.ndarray, np.ndarray],
+        alphas: tuple[float, float, float, float],
     ) -> None:
         """Fold in one step: its raw ``odometry`` deltas and each particle's (translation,
         rotation) increment as the motion model ``sampled`` it and as the matcher ``matched`` it
-        (:func:`particle_increments`)."""
+        (:func:`particle_increments`); ``alphas`` the configured motion noise (Table 5.6) that
+        the noise fit scales."""
         evidence = [matched_evidence(*pair) for pair in zip(sampled, matched, strict=True)]
         means, precisions = (np.array(values) for values in zip(*evidence, strict=True))
         rot1, trans, rot2 = odometry
         rows = np.array([[trans, 0.0, 0.0], [0.0, rot1 + rot2, trans]])
+        residuals = means - rows @ self.estimate
+        self.noise.observe(odometry, alphas, residuals, precisions)
+        variances = self.noise.predicted_variances(odometry, alphas)
+        precisions = precisions * outlier_weights(residuals, precisions, variances)
         self.information += rows.T @ (rows * precisions[:, None])
         self.information_vector += rows.T @ (means * precisions)
+
+
+CAUCHY_WIDTH = 2.385
+"""Residuals in units of their standard deviation at which a step counts half (the Cauchy
+weight's 95 % efficiency constant)."""
+
+
+def outlier_weights(
+    residuals: np.ndarray, precisions: np.ndarray, variances: np.ndarray
+) -> np.ndarray:
+    """Cauchy weights of residuals against the current estimate: a wheel slip or a bump is no
+    systematic error, and in least squares its 30 % excess in a few steps drags the scale."""
+    with np.errstate(divide="ignore"):
+        spread = np.where(precisions > 0, 1.0 / precisions, 0.0) + variances
+    scaled = residuals**2 / np.maximum(spread, 1e-12)
+    return 1.0 / (1.0 + scaled / CAUCHY_WIDTH**2)
 
 
 def matched_evidence(sampled: np.ndarray, matched: np.ndarray) -> tuple[float, float]:
