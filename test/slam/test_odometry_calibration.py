@@ -10,15 +10,17 @@ from davinci.sim import simulate
 from davinci.sim.odometry import OdometryErrors
 from davinci.slam.config import SlamConfig
 from davinci.slam.odometry_calibration import (
+    GATE_STD,
     OdometryCalibration,
     matched_evidence,
     particle_increments,
 )
 
 PARTICLES = 30
+ALPHAS = SlamConfig().alphas
 
 
-def observe_match(calibration, reported, truth, rng, spread=0.002):
+def observe_match(calibration, reported, truth, rng, spread=0.002, alphas=ALPHAS):
     """Fold in a step whose particles the matcher all brought to ``truth`` (rot1, trans, rot2),
     give or take ``spread``, from motion samples (1 cm, 0.01 rad) round the corrected
     ``reported`` odometry."""
@@ -32,7 +34,7 @@ def observe_match(calibration, reported, truth, rng, spread=0.002):
         truth[1] + rng.normal(0.0, spread, PARTICLES),
         truth[0] + truth[2] + rng.normal(0.0, spread, PARTICLES),
     )
-    calibration.observe(reported, sampled, matched)
+    calibration.observe(reported, sampled, matched, alphas)
 
 
 def drive(steps: int, rng: np.random.Generator) -> np.ndarray:
@@ -82,6 +84,36 @@ def test_without_evidence_the_robot_counts_as_calibrated():
     assert calibration.corrected((0.1, 0.2, -0.1)) == pytest.approx((0.1, 0.2, -0.1))
 
 
+def test_wheel_slips_do_not_drag_the_learnt_scale():
+    # 2 % long odometry and, on 3 % of the steps, a slip reporting 30 % more than was driven:
+    # the scale to learn is the wheels', the slips are faults the matcher corrects where they are.
+    rng = np.random.default_rng(8)
+    true = drive(1500, rng)
+    odometry = as_odometry(true, 0.02, 0.0, 0.0)
+    slipping = rng.random(len(true)) < 0.03
+    odometry[:, 1] *= np.where(slipping, 1.3, 1.0)
+    calibration = OdometryCalibration.uncalibrated()
+    for truth, reported in zip(true, odometry, strict=True):
+        observe_match(calibration, reported, truth, rng)
+    # Least squares would learn the mean, 1 / (1.02 * (1 + 0.3 * 0.03)) = 0.971.
+    assert calibration.estimate[0] == pytest.approx(1 / 1.02, abs=0.003)
+
+
+def test_a_parameter_is_applied_only_once_its_posterior_is_narrow():
+    calibration, rng = OdometryCalibration.uncalibrated(), np.random.default_rng(9)
+    # A few turns in one room: the turn scale is seen off by 5 %, not yet surely.
+    for _ in range(3):
+        observe_match(calibration, (0.0, 0.2, 0.5), (0.0, 0.2, 0.475), rng)
+    turn_std = np.sqrt(np.linalg.inv(calibration.information)[1, 1])
+    assert turn_std > GATE_STD[1]
+    assert calibration.estimate[1] < 0.99
+    assert calibration.applied[1] == 1.0
+    for _ in range(300):  # turns and straight runs: the turn scale apart from the drift
+        observe_match(calibration, (0.0, 0.2, 0.5), (0.0, 0.2, 0.475), rng)
+        observe_match(calibration, (0.0, 0.2, 0.0), (0.0, 0.2, 0.0), rng)
+    assert calibration.applied[1] == pytest.approx(0.95, abs=0.005)
+
+
 def test_a_turn_on_the_spot_says_nothing_about_the_distance_scale():
     calibration, rng = OdometryCalibration.uncalibrated(), np.random.default_rng(5)
     for _ in range(200):
@@ -96,7 +128,8 @@ def test_the_state_round_trips_through_a_record_array():
     observe_match(calibration, (0.1, 0.3, 0.0), (0.1, 0.31, 0.0), np.random.default_rng(6))
     restored = OdometryCalibration.from_array(calibration.to_array())
     np.testing.assert_array_equal(restored.estimate, calibration.estimate)
-    with pytest.raises(ValueError, match="12 values"):
+    np.testing.assert_array_equal(restored.noise.factors, calibration.noise.factors)
+    with pytest.raises(ValueError, match="24 values"):
         OdometryCalibration.from_array(np.zeros(3))
 
 
