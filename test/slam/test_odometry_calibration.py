@@ -106,6 +106,7 @@ def test_a_parameter_is_applied_only_once_its_posterior_is_narrow():
         observe_match(calibration, (0.0, 0.2, 0.5), (0.0, 0.2, 0.475), rng)
     turn_std = np.sqrt(np.linalg.inv(calibration.information)[1, 1])
     assert turn_std > GATE_STD[1]
+    assert calibration.applied[0] == calibration.estimate[0]  # the distance scale at once
     assert calibration.estimate[1] < 0.99
     assert calibration.applied[1] == 1.0
     for _ in range(300):  # turns and straight runs: the turn scale apart from the drift

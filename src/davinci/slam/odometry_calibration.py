@@ -44,10 +44,13 @@ of one on the other) sees nothing of the increment: that step is no evidence."""
 LEAST_FOLLOWED = 0.05
 """The slope counted at least: with 30 particles a slope under it is the sampling noise of a
 matcher that saw the increment well, and 1/slope must not blow up."""
-GATE_STD = np.array([0.004, 0.004, 0.001])
+GATE_STD = np.array([np.inf, 0.004, 0.001])
 """Posterior standard deviations under which a learnt parameter is applied; before, the robot
 counts as calibrated in it. Early in a run a few turns seen in one room put the turn scale at
-0.89-0.97 with a wide posterior, and applying that cost more than it gained (docs/slam.md)."""
+0.89-0.97 with a wide posterior, and applying it cost more than it gained; the distance scale
+is applied at once, since a corridor driven before it settled is a corridor too short
+(simulated corridor, seed 0: ATE 0.21 m ungated, 0.42 m gated at 0.01, 0.89 m at 0.004).
+"""
 LIMIT = np.array([0.1, 0.1, 0.02])
 """Largest correction applied: 10 % on the scales, 1.1 deg per metre of drift."""
 STATE_SIZE = 12 + NOISE_STATE_SIZE
