@@ -5,8 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from davinci.slam.grid import GridGeometry
-from davinci.slam.occupancy import integrate_scans
-from davinci.slam.raycast import ray_buffer
+from davinci.slam.occupancy import integrate_scans_with, tiles_a_beam_crosses
 from davinci.slam.tiles import ParticleMaps
 
 ROOM = (0.0, 0.0, 6.0, 4.0)
@@ -43,12 +42,11 @@ def scan_into(
     clears up to ``no_return_range`` (default: the cap) and stops before a cell of log-odds
     ``obstacle`` or more (default: one hit's)."""
     poses = np.tile(np.asarray(pose, dtype=np.float64), (len(maps), 1))
-    maps.reserve(len(maps) * maps.tables[0].size)
-    integrate_scans(
-        maps.tables,
-        maps.tiles,
-        maps.references,
-        maps.pool,
+    writers = maps.writers(1, maps.tables.size, tiles_a_beam_crosses(cap, geometry.resolution))
+    integrate_scans_with(
+        maps,
+        writers[0],
+        slice(0, len(maps)),
         np.array(geometry.to_list()),
         poses,
         np.asarray(ranges, dtype=np.float64),
@@ -60,8 +58,8 @@ def scan_into(
         HIT,
         MISS,
         limit,
-        ray_buffer(cap, geometry.resolution),
     )
+    maps.settle(writers)
 
 
 def room_map() -> tuple[ParticleMaps, GridGeometry]:

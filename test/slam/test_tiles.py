@@ -1,14 +1,17 @@
 """Particle maps as shared copy-on-write tiles: sharing, copying on write, freeing, records."""
 
+from concurrent.futures import ThreadPoolExecutor
+
 import numpy as np
 import pytest
-from slam_room import ANGLES, room_ranges, scan_into
+from slam_room import ANGLES, HIT, LIMIT, MISS, room_ranges, scan_into
 from testpaths import INTEL_LOG
 
 from davinci.io import open_scan_stream
 from davinci.slam.config import SlamConfig
 from davinci.slam.grid import LOG_ODDS, GridGeometry
 from davinci.slam.island import Island, IslandFilter
+from davinci.slam.occupancy import integrate_scans_with, tiles_a_beam_crosses
 from davinci.slam.tiles import HIGH_WATER, ParticleMaps, compact, concatenate, own_tile
 
 GEOMETRY = GridGeometry(-1.0, -1.0, 0.05, 160, 120)
@@ -49,12 +52,12 @@ def test_copies_share_every_tile_until_one_of_them_writes():
 def test_tiles_of_replaced_maps_are_freed_and_reused():
     maps = mapped(2)
     scan_into(maps, GEOMETRY, POSE, room_ranges(POSE), ANGLES)  # both write: particle 1 its own
-    two_maps = maps.tiles_in_use
+    two_maps, high_water = maps.tiles_in_use, maps.pool[HIGH_WATER]
     for _ in range(20):
         maps.copy_particle(0, 1)
         scan_into(maps, GEOMETRY, POSE, room_ranges(POSE), ANGLES)
         assert maps.tiles_in_use == two_maps
-    assert maps.pool[1] <= two_maps + 1  # the high-water mark did not creep up
+    assert maps.pool[HIGH_WATER] == high_water  # freed tiles are reused: no creeping up
 
 
 def test_records_carry_only_the_tiles_their_particles_use():
@@ -87,11 +90,66 @@ def test_a_full_pool_grows_and_keeps_its_tiles():
     np.testing.assert_array_equal(maps.dense(0, GEOMETRY), before)
 
 
-def test_a_pool_at_capacity_refuses_a_copy_instead_of_writing_past_its_end():
+def test_a_writer_out_of_spare_tiles_refuses_a_copy_instead_of_writing_past_them():
     maps = mapped(2)
-    maps.pool[HIGH_WATER] = len(maps.tiles)
-    with pytest.raises(IndexError, match="reserve"):
-        own_tile(maps.tables[1], 0, 0, maps.tiles, maps.references, maps.pool)
+    (writer,) = maps.writers(1, 0, 0)
+    with pytest.raises(IndexError, match="refill"):
+        own_tile(maps.tables[1], 0, 0, maps.tiles, maps.references, writer.spares, writer.replaced)
+    maps.pool[HIGH_WATER] = len(maps.tiles)  # a pool at capacity gives no spares either
+    with pytest.raises(IndexError, match="pool full"):
+        maps.refill(writer)
+
+
+def test_a_writer_too_small_for_one_beam_fails_instead_of_looping():
+    maps = mapped(1)
+    (writer,) = maps.writers(1, maps.tables.size, 1, margin=0)
+    beams = (np.array([3.0]), np.zeros(1), 80.0, 30.0, 30.0, HIT, HIT, MISS, LIMIT)
+    with pytest.raises(IndexError, match="crosses more tiles"):
+        integrate_scans_with(
+            maps, writer, slice(0, 1), np.array(GEOMETRY.to_list()), POSE[None], *beams
+        )
+
+
+def test_maps_updated_in_slices_on_threads_are_the_maps_updated_in_one():
+    """Every particle copies exactly the tiles shared when the update began, so the slices
+    change nothing: the same maps, the same tiles in use, the same records."""
+    pose = np.array([3.0, 1.5, 2.5])
+
+    def updated(parts: list[slice]) -> ParticleMaps:
+        maps = mapped(5)
+        for source, target in ((0, 1), (0, 3), (1, 4)):  # sharing across any split
+            maps.copy_particle(source, target)
+        # Writers that hold one beam's tiles: refilled, and resumed, all the time.
+        step = tiles_a_beam_crosses(30.0, GEOMETRY.resolution)
+        writers = maps.writers(len(parts), maps.tables.size, step, margin=0)
+        laser_poses = np.tile(pose, (5, 1))
+        beams = (room_ranges(pose), ANGLES, 80.0, 30.0, 30.0, HIT, HIT, MISS, LIMIT)
+        lattice = np.array(GEOMETRY.to_list())
+        with ThreadPoolExecutor(len(parts)) as threads:
+            runs = [
+                threads.submit(
+                    integrate_scans_with, maps, writer, part, lattice, laser_poses, *beams
+                )
+                for part, writer in zip(parts, writers, strict=True)
+            ]
+            for run in runs:
+                run.result()
+        maps.settle(writers)
+        return maps
+
+    whole = updated([slice(0, 5)])
+    for parts in ([slice(0, 2), slice(2, 5)], [slice(0, 1), slice(1, 3), slice(3, 5)]):
+        split = updated(parts)
+        assert split.tiles_in_use == whole.tiles_in_use
+        for particle in range(5):
+            np.testing.assert_array_equal(
+                split.dense(particle, GEOMETRY), whole.dense(particle, GEOMETRY)
+            )
+        for mine, theirs in zip(
+            split.to_tiles(np.arange(5)), whole.to_tiles(np.arange(5)), strict=True
+        ):
+            np.testing.assert_array_equal(mine, theirs)
+    assert not np.array_equal(whole.dense(0, GEOMETRY), mapped(1).dense(0, GEOMETRY))
 
 
 def test_the_reservation_before_a_map_update_covers_every_tile_it_writes():

@@ -21,7 +21,7 @@ from davinci.slam.correlation import map_correlation
 from davinci.slam.grid import TILE, GridGeometry, to_fixed_log_odds
 from davinci.slam.likelihood_field import usable_beams
 from davinci.slam.motion import odometry_deltas, sample_motion_model_odometry, wrap_angle
-from davinci.slam.occupancy import integrate_scans
+from davinci.slam.occupancy import integrate_scans_with, tiles_a_beam_crosses
 from davinci.slam.odometry_calibration import OdometryCalibration, particle_increments
 from davinci.slam.paths import ParticlePaths
 from davinci.slam.raycast import beam_endpoints, beam_returns, laser_poses_of, ray_buffer
@@ -98,8 +98,8 @@ class IslandFilter:
         rng: np.random.Generator,
         threads: int = 1,
     ) -> None:
-        """``threads`` share the scan matching and weighing of the particles (numba kernels that
-        release the GIL); the result does not depend on how many there are."""
+        """``threads`` share the scan matching, weighing and map updates of the particles (numba
+        kernels that release the GIL); the result does not depend on how many there are."""
         if threads < 1:
             raise ValueError(f"threads must be >= 1, got {threads}")
         self.threads = threads
@@ -109,6 +109,9 @@ class IslandFilter:
         self.laser_offset = np.asarray(laser_offset, dtype=np.float64)
         self.rng = rng
         self.cells = ray_buffer(config.range_cap, config.resolution)
+        self.beam_tiles = tiles_a_beam_crosses(
+            max(config.range_cap, config.no_return_range), config.resolution
+        )
         self.hit = to_fixed_log_odds(config.log_odds_hit)
         self.miss = to_fixed_log_odds(config.log_odds_miss)
         self.limit = to_fixed_log_odds(config.log_odds_limit)
@@ -212,28 +215,31 @@ class IslandFilter:
         island.poses[accepted] = matched[accepted]
         island.poses[:, 2] = wrap_angle(island.poses[:, 2])
 
+    def _parts(self) -> list[slice]:
+        """The particles in ``threads`` contiguous slices (fewer if there are fewer particles)."""
+        bounds = np.linspace(0, len(self.island), self.threads + 1).astype(int)
+        return [slice(start, stop) for start, stop in itertools.pairwise(bounds) if stop > start]
+
+    def _on_threads(self, run: Callable, *arguments: list) -> list:
+        """``run(part, *the part's arguments)`` for each of the parts, one a thread; their
+        outputs in the parts' order."""
+        parts = self._parts()
+        if len(parts) == 1:
+            return [run(parts[0], *(each[0] for each in arguments))]
+        pool = _thread_pool(self.threads)
+        runs = [pool.submit(run, *each) for each in zip(parts, *arguments, strict=True)]
+        return [each.result() for each in runs]
+
     def _over_particles(self, kernel: Callable, *arguments: object):
         """``kernel(tables, tiles, lattice, poses, laser_offset, *arguments)`` for all particles,
         in ``threads`` runs over contiguous slices of them, with the outputs joined."""
         island = self.island
         tables, tiles, lattice = island.maps.tables, island.maps.tiles, self._lattice()
-        if self.threads == 1:
-            return kernel(tables, tiles, lattice, island.poses, self.laser_offset, *arguments)
-        bounds = np.linspace(0, len(island), self.threads + 1).astype(int)
-        runs = [
-            _thread_pool(self.threads).submit(
-                kernel,
-                tables[start:stop],
-                tiles,
-                lattice,
-                island.poses[start:stop],
-                self.laser_offset,
-                *arguments,
+        outputs = self._on_threads(
+            lambda part: kernel(
+                tables[part], tiles, lattice, island.poses[part], self.laser_offset, *arguments
             )
-            for start, stop in itertools.pairwise(bounds)
-            if stop > start
-        ]
-        outputs = [run.result() for run in runs]
+        )
         if isinstance(outputs[0], tuple):
             return tuple(np.concatenate(parts) for parts in zip(*outputs, strict=True))
         return np.concatenate(outputs)
@@ -291,25 +297,28 @@ class IslandFilter:
                 grown = island.geometry.grown_to_cover(endpoints)
                 island.maps.regrown(island.geometry, grown)
                 island.geometry = grown
-        island.maps.reserve(self._tiles_in_reach(laser_poses, ends))
-        integrate_scans(
-            island.maps.tables,
-            island.maps.tiles,
-            island.maps.references,
-            island.maps.pool,
-            self._lattice(),
-            laser_poses,
-            scan.ranges,
-            scan.angles,
-            self.max_range,
-            config.range_cap,
-            config.no_return_range,
-            self.obstacle,
-            self.hit,
-            self.miss,
-            self.limit,
-            self.cells,
+        maps, lattice, parts = island.maps, self._lattice(), self._parts()
+        writers = maps.writers(len(parts), self._tiles_in_reach(laser_poses, ends), self.beam_tiles)
+        self._on_threads(
+            lambda part, writer: integrate_scans_with(
+                maps,
+                writer,
+                part,
+                lattice,
+                laser_poses,
+                scan.ranges,
+                scan.angles,
+                self.max_range,
+                config.range_cap,
+                config.no_return_range,
+                self.obstacle,
+                self.hit,
+                self.miss,
+                self.limit,
+            ),
+            writers,
         )
+        maps.settle(writers)
 
     def _tiles_in_reach(self, laser_poses: np.ndarray, ends: np.ndarray) -> int:
         """Bound on the tiles the particles' map updates can write: for each particle, those in

@@ -21,9 +21,9 @@ import math
 import numpy as np
 from numba import njit
 
-from davinci.slam.grid import HIT_COUNT, HIT_OFFSET_SCALE, HIT_X, LOG_ODDS
-from davinci.slam.raycast import beam_returns, cell_of, trace_cells
-from davinci.slam.tiles import TILE_VALUES, cell_start, own_tile
+from davinci.slam.grid import HIT_COUNT, HIT_OFFSET_SCALE, HIT_X, LOG_ODDS, TILE, TILE_SHIFT
+from davinci.slam.raycast import beam_returns, cell_of, ray_buffer, trace_cells
+from davinci.slam.tiles import TILE_VALUES, ParticleMaps, TileWriter, cell_start, own_tile
 
 HIT_MEAN_WINDOW = 16
 """A cell's mean hit position is the exact mean of its first hits, then a running mean of about
@@ -53,7 +53,8 @@ def integrate_scan(
     table: np.ndarray,
     tiles: np.ndarray,
     references: np.ndarray,
-    pool: np.ndarray,
+    spares: np.ndarray,
+    replaced: np.ndarray,
     lattice: np.ndarray,
     laser_pose: np.ndarray,
     ranges: np.ndarray,
@@ -66,8 +67,12 @@ def integrate_scan(
     miss: int,
     limit: int,
     cells: np.ndarray,
-) -> None:
-    """Update one particle's map (tile ``table``, see davinci.slam.tiles) with one scan.
+    first_beam: int,
+) -> int:
+    """Update one particle's map (tile ``table``, see davinci.slam.tiles) with one scan from
+    ``first_beam`` on, copying the tiles it shares into ``spares`` (tiles.own_tile), until a beam
+    could copy more tiles than ``spares`` holds or ``replaced`` can log; returns the first beam
+    not mapped (the scan's beam count when all are).
 
     ``lattice`` is (origin x, origin y, resolution, width, height) of the grid.
     """
@@ -76,7 +81,7 @@ def integrate_scan(
     start_column, start_row = cell_of(laser_pose[0], laser_pose[1], origin_x, origin_y, resolution)
     # Flat views: one index per cell instead of four (numba checks each for wraparound).
     values, table_cells, tile_columns = tiles.reshape(-1), table.reshape(-1), table.shape[1]
-    for beam in range(ranges.shape[0]):
+    for beam in range(first_beam, ranges.shape[0]):
         reading = ranges[beam]
         returned = beam_returns(reading, max_range, range_cap)
         length = reading if returned else no_return_range
@@ -84,6 +89,14 @@ def integrate_scan(
         end_x = laser_pose[0] + length * math.cos(heading)
         end_y = laser_pose[1] + length * math.sin(heading)
         end_column, end_row = cell_of(end_x, end_y, origin_x, origin_y, resolution)
+        # Bresenham steps monotonically: it enters each tile row and column between the ends once.
+        crossed = (
+            1
+            + abs((end_column >> TILE_SHIFT) - (start_column >> TILE_SHIFT))
+            + abs((end_row >> TILE_SHIFT) - (start_row >> TILE_SHIFT))
+        )
+        if spares[0] < crossed or replaced.shape[0] - 1 - replaced[0] < crossed:
+            return beam
         count, reached = trace_cells(
             start_column, start_row, end_column, end_row, width, height, cells
         )
@@ -95,7 +108,8 @@ def integrate_scan(
                 break  # a known wall: a beam without a return clears nothing beyond it
             tile = cell // TILE_VALUES
             if references[tile] != 1:  # shared (or the unknown tile): copy on write
-                cell += (own_tile(table, row, column, tiles, references, pool) - tile) * TILE_VALUES
+                fresh = own_tile(table, row, column, tiles, references, spares, replaced)
+                cell += (fresh - tile) * TILE_VALUES
             if index < free_count:
                 _add_log_odds(values, cell, miss, limit)
             else:
@@ -106,14 +120,16 @@ def integrate_scan(
                     (end_x - origin_x) / resolution - end_column - 0.5,
                     (end_y - origin_y) / resolution - end_row - 0.5,
                 )
+    return ranges.shape[0]
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def integrate_scans(
     tables: np.ndarray,
     tiles: np.ndarray,
     references: np.ndarray,
-    pool: np.ndarray,
+    spares: np.ndarray,
+    replaced: np.ndarray,
     lattice: np.ndarray,
     laser_poses: np.ndarray,
     ranges: np.ndarray,
@@ -126,17 +142,24 @@ def integrate_scans(
     miss: int,
     limit: int,
     cells: np.ndarray,
-) -> None:
-    """Update every particle's map (K tables) with the same scan seen from its own laser pose.
+    first_particle: int,
+    first_beam: int,
+) -> tuple[int, int]:
+    """Update the maps (K tables) with the same scan, each seen from its own laser pose, from
+    beam ``first_beam`` of map ``first_particle`` on, until the writer (``spares``,
+    ``replaced``) runs short; returns (map, beam) to go on from, (K, 0) when all are done.
 
-    The pool must have room for the tiles this copies (ParticleMaps.reserve).
+    Releases the GIL: threads update disjoint slices of the maps at once, each with its own
+    TileWriter and ray buffer ``cells``.
     """
-    for particle in range(tables.shape[0]):
-        integrate_scan(
+    beam = first_beam
+    for particle in range(first_particle, tables.shape[0]):
+        beam = integrate_scan(
             tables[particle],
             tiles,
             references,
-            pool,
+            spares,
+            replaced,
             lattice,
             laser_poses[particle],
             ranges,
@@ -149,4 +172,64 @@ def integrate_scans(
             miss,
             limit,
             cells,
+            beam,
         )
+        if beam < ranges.shape[0]:
+            return particle, beam
+        beam = 0
+    return tables.shape[0], 0
+
+
+def integrate_scans_with(
+    maps: ParticleMaps,
+    writer: TileWriter,
+    part: slice,
+    lattice: np.ndarray,
+    laser_poses: np.ndarray,
+    ranges: np.ndarray,
+    angles: np.ndarray,
+    max_range: float,
+    range_cap: float,
+    no_return_range: float,
+    obstacle: int,
+    hit: int,
+    miss: int,
+    limit: int,
+) -> None:
+    """Update the maps ``part`` of ``maps`` with one scan through ``writer`` (one of
+    ParticleMaps.writers, settled when every part is done), refilling it from the pool
+    whenever it runs short."""
+    tables, cells = maps.tables[part], ray_buffer(range_cap, lattice[2])
+    particle, beam = 0, 0
+    while particle < len(tables):
+        maps.refill(writer)
+        stalled = particle, beam
+        particle, beam = integrate_scans(
+            tables,
+            maps.tiles,
+            maps.references,
+            writer.spares,
+            writer.replaced,
+            lattice,
+            laser_poses[part],
+            ranges,
+            angles,
+            max_range,
+            range_cap,
+            no_return_range,
+            obstacle,
+            hit,
+            miss,
+            limit,
+            cells,
+            particle,
+            beam,
+        )
+        if (particle, beam) == stalled:  # fail rather than loop for ever
+            raise IndexError(f"beam {beam} crosses more tiles than a TileWriter holds")
+
+
+def tiles_a_beam_crosses(length: float, resolution: float) -> int:
+    """The most tiles a beam at most ``length`` long enters (integrate_scan's 1 + tile rows +
+    tile columns between its ends, each at most length / resolution + 1 cells apart)."""
+    return 2 * ((math.ceil(length / resolution) + 1) // TILE + 1) + 1

@@ -16,7 +16,8 @@ an unknown tile is copy on write like writing into any shared tile.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+import threading
+from dataclasses import dataclass, field
 
 import numpy as np
 from numba import njit
@@ -34,6 +35,10 @@ FREE_COUNT, HIGH_WATER, FREE_STACK = 0, 1, 2
 """Layout of ParticleMaps.pool, one int64 array so that the numba kernels can update it."""
 MIN_CAPACITY = 65536
 """Tiles (64 MiB) of address space a pool starts with at least; only tiles written take memory."""
+SPARE_MARGIN = 256
+"""Spare tiles a TileWriter is filled with beyond the most one beam can copy, so that an update
+that copies much (the first after a resampling) goes back to the pool only every few hundred
+tiles, and the rest once."""
 
 
 def table_shape(geometry: GridGeometry) -> tuple[int, int]:
@@ -68,30 +73,55 @@ def own_tile(
     column: int,
     tiles: np.ndarray,
     references: np.ndarray,
-    pool: np.ndarray,
+    spares: np.ndarray,
+    replaced: np.ndarray,
 ) -> int:
     """Give the map ``table`` its own copy of the shared tile holding cell (row, column) (copy
-    on write); returns the copy's index.
+    on write) in the top tile of ``spares``; returns the copy's index.
+
+    ``spares`` and ``replaced`` are a :class:`TileWriter`'s (a count, then tiles). The shared
+    tile's reference is only logged in ``replaced`` and given back after the whole update
+    (:meth:`ParticleMaps.settle`): until then no reference count changes but the fresh tiles',
+    so maps sharing tiles can be updated on several threads at once, and each map copies
+    exactly the tiles that were shared when the update began, whatever the split.
 
     Kernels call it only when the tile's reference count is not 1, testing that inline: numba
     makes a call on every cell cost about ten times the cell update itself.
     """
+    # numba does not check bounds: fail rather than corrupt.
+    if spares[0] == 0:
+        raise IndexError("no spare tile left: ParticleMaps.refill was not called")
+    if replaced[0] + 1 >= replaced.shape[0]:
+        raise IndexError("replaced-tile log full: more copies than the update's bound")
     tile_row, tile_column = row >> TILE_SHIFT, column >> TILE_SHIFT
-    shared = table[tile_row, tile_column]
-    if pool[FREE_COUNT] > 0:
-        pool[FREE_COUNT] -= 1
-        fresh = pool[FREE_STACK + pool[FREE_COUNT]]
-    else:
-        fresh = pool[HIGH_WATER]
-        if fresh >= tiles.shape[0]:  # numba does not check bounds: fail rather than corrupt
-            raise IndexError("tile pool full: ParticleMaps.reserve was given too few tiles")
-        pool[HIGH_WATER] += 1
+    shared, fresh = table[tile_row, tile_column], spares[spares[0]]
+    spares[0] -= 1
     tiles[fresh] = tiles[shared]
-    if shared != UNKNOWN:
-        references[shared] -= 1
     references[fresh] = 1
+    if shared != UNKNOWN:
+        replaced[0] += 1
+        replaced[replaced[0]] = shared
     table[tile_row, tile_column] = fresh
     return fresh
+
+
+@njit(cache=True)
+def _free(tile: int, pool: np.ndarray) -> None:
+    pool[FREE_STACK + pool[FREE_COUNT]] = tile
+    pool[FREE_COUNT] += 1
+
+
+@njit(cache=True)
+def _settle(spares: np.ndarray, replaced: np.ndarray, references: np.ndarray, pool: np.ndarray):
+    """Give back the references of the tiles ``replaced`` logs, then the unused ``spares``."""
+    for index in range(1, replaced[0] + 1):
+        tile = replaced[index]
+        references[tile] -= 1
+        if references[tile] == 0:
+            _free(tile, pool)
+    for index in range(spares[0], 0, -1):
+        _free(spares[index], pool)
+    replaced[0] = spares[0] = 0
 
 
 @njit(cache=True)
@@ -107,8 +137,18 @@ def _release(table: np.ndarray, references: np.ndarray, pool: np.ndarray) -> Non
         if tile != UNKNOWN:
             references[tile] -= 1
             if references[tile] == 0:
-                pool[FREE_STACK + pool[FREE_COUNT]] = tile
-                pool[FREE_COUNT] += 1
+                _free(tile, pool)
+
+
+@dataclass
+class TileWriter:
+    """One thread's share of a map update: the spare tiles its copies go into, taken from the
+    pool as they are needed, and the shared tiles those copies replaced (own_tile)."""
+
+    spares: np.ndarray
+    """int64: how many spare tiles, then the stack of them."""
+    replaced: np.ndarray
+    """int64: how many tiles replaced, then their indices in the order they were copied."""
 
 
 @dataclass
@@ -123,6 +163,8 @@ class ParticleMaps:
     """(capacity,) int32: how many tables hold each tile (0: free or never used)."""
     pool: np.ndarray
     """(2 + capacity,) int64: free tile count, high-water mark, then the stack of free tiles."""
+    lock: threading.Lock = field(default_factory=threading.Lock, repr=False, compare=False)
+    """Held while a TileWriter takes tiles from the pool (writers on several threads)."""
 
     @classmethod
     def empty(cls, count: int, geometry: GridGeometry) -> ParticleMaps:
@@ -191,6 +233,53 @@ class ParticleMaps:
         pool[: len(self.pool)] = self.pool
         self.tiles, self.references, self.pool = pool_tiles, references, pool
 
+    def writers(
+        self, parts: int, copies: int, step: int, margin: int = SPARE_MARGIN
+    ) -> list[TileWriter]:
+        """``parts`` TileWriters (one a thread) for an update that copies at most ``copies``
+        tiles in all and at most ``step`` at a time, each holding ``step + margin`` spare tiles
+        when full; the pool is grown first to hold every tile they can take. Hand them back to
+        :meth:`settle` when every map is updated."""
+        stack = step + margin
+        self.reserve(copies + parts * stack)
+        return [
+            TileWriter(np.zeros(1 + stack, np.int64), np.zeros(1 + stack, np.int64))
+            for _ in range(parts)
+        ]
+
+    def refill(self, writer: TileWriter) -> None:
+        """Fill ``writer``'s spare tiles up, from the free stack's top, then never-used tiles,
+        and make room to log as many replaced tiles."""
+        spares, stack = writer.spares, len(writer.spares) - 1
+        logged = int(writer.replaced[0])
+        if len(writer.replaced) - 1 - logged < stack:
+            writer.replaced = np.concatenate(
+                [writer.replaced, np.zeros(max(stack, logged), np.int64)]
+            )
+        with self.lock:
+            wanted = stack - int(spares[0])
+            free = int(self.pool[FREE_COUNT])
+            reused = min(wanted, free)
+            fresh = int(self.pool[HIGH_WATER])
+            if fresh + wanted - reused > len(self.tiles):
+                raise IndexError("tile pool full: ParticleMaps.writers was given too few tiles")
+            taken = np.concatenate(
+                [
+                    self.pool[FREE_STACK + free - reused : FREE_STACK + free],
+                    np.arange(fresh, fresh + wanted - reused),
+                ]
+            )
+            self.pool[FREE_COUNT] = free - reused
+            self.pool[HIGH_WATER] = fresh + wanted - reused
+        spares[1 + spares[0] :] = taken
+        spares[0] = stack
+
+    def settle(self, writers: list[TileWriter]) -> None:
+        """Close an update begun with :meth:`writers`: the replaced tiles lose the references
+        of the maps that copied them (freed when no map is left), the unused spares go back."""
+        for writer in writers:
+            _settle(writer.spares, writer.replaced, self.references, self.pool)
+
     def copy_particle(self, source: int, target: int) -> None:
         """Make ``target``'s map ``source``'s (shared until either writes)."""
         _share(self.tables[source], self.references)
@@ -223,9 +312,15 @@ def regrid_tables(tables: np.ndarray, old: GridGeometry, new: GridGeometry) -> n
 
 
 def compact(tables: np.ndarray, tiles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(tables, tiles) renumbered to hold only the tiles the tables use, the unknown tile first."""
-    used = np.union1d([UNKNOWN], tables)
-    return np.searchsorted(used, tables).astype(np.int32), tiles[used]
+    """(tables, tiles) renumbered to hold only the tiles the tables use: the unknown tile first,
+    the others in the order the tables first use them. Which pool slot a tile had (it depends
+    on how an update was split between threads) does not show in the record."""
+    flat = np.concatenate([[UNKNOWN], tables.ravel()])
+    used, first = np.unique(flat, return_index=True)
+    by_first_use = used[np.argsort(first)]
+    numbers = np.zeros(int(used[-1]) + 1, np.int32)
+    numbers[by_first_use] = np.arange(len(by_first_use), dtype=np.int32)
+    return numbers[tables], tiles[by_first_use]
 
 
 def concatenate(parts: list[tuple[np.ndarray, np.ndarray]]) -> tuple[np.ndarray, np.ndarray]:
