@@ -35,7 +35,7 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 from numba import njit
-from scipy import ndimage, stats
+from scipy import ndimage, special
 
 from davinci.maps.occupancy_map import UNKNOWN, OccupancyMap
 from davinci.slam.raycast import beam_returns
@@ -203,8 +203,10 @@ SCAN_TUNING = {
     "max_see_through": 0.3,
     "covariance_step": 1.0,
     "covariance_steps": 8,
-    "max_position_sd": SCAN_TOLERANCE[0] / math.sqrt(stats.chi2.ppf(0.95, 2)),
-    "max_heading_sd": SCAN_TOLERANCE[1] / stats.norm.ppf(0.975),
+    # chi2.ppf(0.95, 2) and norm.ppf(0.975) as scipy.stats computes them, without the second
+    # of import time scipy.stats costs every process that imports registration.
+    "max_position_sd": SCAN_TOLERANCE[0] / math.sqrt(2.0 * special.gammaincinv(1.0, 0.95)),
+    "max_heading_sd": SCAN_TOLERANCE[1] / special.ndtri(0.975),
 }
 """Tuning for one laser scan, as localization uses it. Intel's right matches score 0.84-0.99 on
 the search lattice (so 0.8 cuts the search of a scan that fits nowhere: Freiburg 079 scans on
