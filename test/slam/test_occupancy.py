@@ -1,13 +1,13 @@
 """Ray casting and the inverse range-sensor model on small grids."""
 
 import numpy as np
-from slam_room import HIT, MISS, scan_into
+from slam_room import ANGLES, HIT, MISS, RESOLUTION, room_ranges, scan_into
 
 from davinci.io import Scan, ScanStream
 from davinci.slam.config import SlamConfig
-from davinci.slam.grid import HIT_X, LOG_ODDS, GridGeometry
+from davinci.slam.grid import HIT_COUNT, HIT_X, LOG_ODDS, GridGeometry
 from davinci.slam.known_poses import map_with_known_poses
-from davinci.slam.raycast import trace_cells
+from davinci.slam.raycast import scan_extent, trace_cells
 from davinci.slam.tiles import ParticleMaps
 
 
@@ -152,3 +152,24 @@ def test_maps_from_known_poses_paint_nothing_behind_a_wall_either():
     wall = int(np.argmax(along))
     assert abs(wall - near_wall) <= 1 and (along[laser : wall - 1] < 0).all()  # beams fan out
     assert wall + 10 < len(along) and (along[wall + 1 :] == 0).all()
+
+
+def test_a_scans_extent_is_where_the_map_update_writes():
+    """scan_extent's boxes are computed as the update traces the beams: the cells a scan
+    changes lie in the pose's box, and its hits and laser span exactly the mapped box."""
+    geometry = GridGeometry(-1.0, -1.0, RESOLUTION, 160, 120)
+    pose = np.array([2.0, 2.0, 0.3])
+    ranges = room_ranges(pose)
+    ranges[::7] = 80.0  # no return: cleared up to the no-return range, no hit
+    maps = ParticleMaps.empty(1, geometry)
+    scan_into(maps, geometry, pose, ranges, ANGLES, no_return_range=1.5)
+    boxes, mapped = scan_extent(pose[None], ranges, ANGLES, 80.0, 30.0, 1.5)
+    written = np.argwhere(maps.dense(0, geometry)[..., LOG_ODDS] != 0)[:, ::-1]  # (column, row)
+    low, high = geometry.cells_of(boxes.reshape(2, 2))
+    assert np.all(written.min(axis=0) >= low) and np.all(written.max(axis=0) <= high)
+    hits = np.argwhere(maps.dense(0, geometry)[..., HIT_COUNT] > 0)[:, ::-1]
+    laser = geometry.cells_of(pose[None, :2])
+    spanned = np.concatenate([hits, laser])
+    np.testing.assert_array_equal(
+        geometry.cells_of(mapped.reshape(2, 2)), [spanned.min(axis=0), spanned.max(axis=0)]
+    )

@@ -168,8 +168,8 @@ def test_the_reservation_before_a_map_update_covers_every_tile_it_writes():
         island.maps.pool[:2] = [0, 1]
         island_filter.update_maps(scan)
         written = island.maps.tiles_in_use - 1
-        laser_poses, ends, _ = island_filter._traced_beams(scan)
-        assert written <= island_filter._tiles_in_reach(laser_poses, ends)
+        _, boxes, _ = island_filter._scan_extent(scan)
+        assert written <= island_filter._tiles_in_reach(boxes)
         no_returns += int((scan.ranges >= 80.0).sum())
     assert no_returns > 0
 

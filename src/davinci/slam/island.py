@@ -24,7 +24,7 @@ from davinci.slam.motion import odometry_deltas, sample_motion_model_odometry, w
 from davinci.slam.occupancy import integrate_scans_with, tiles_a_beam_crosses
 from davinci.slam.odometry_calibration import OdometryCalibration, particle_increments
 from davinci.slam.paths import ParticlePaths
-from davinci.slam.raycast import beam_endpoints, beam_returns, laser_poses_of, ray_buffer
+from davinci.slam.raycast import laser_poses_of, ray_buffer, scan_extent
 from davinci.slam.resampling import (
     copy_plan,
     effective_sample_size,
@@ -183,7 +183,7 @@ class IslandFilter:
             island.geometry = GridGeometry.centred(x, y, config.resolution, width, height)
         else:
             seed = GridGeometry(*island.poses[0, :2], config.resolution, 1, 1)
-            island.geometry = seed.grown_to_cover(self._mapped_points(*self._traced_beams(scan)))
+            island.geometry = seed.grown_to_cover(self._scan_extent(scan)[2])
         island.maps = ParticleMaps.empty(len(island), island.geometry)
 
     def _propose_and_weigh(self, scan: Scan) -> np.ndarray:
@@ -271,34 +271,33 @@ class IslandFilter:
         )
         return np.log(np.maximum(rho, CORRELATION_FLOOR))
 
-    def _traced_beams(self, scan: Scan) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(laser poses (K, 3), where each particle's beams end as the map update traces them
-        (K, n, 2), which beams end in a hit (n,)): a return within the cap is traced to it, any
-        other beam to the no-return range."""
+    def _scan_extent(self, scan: Scan) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(laser poses (K, 3), the box each one's traced beams span (K, 4), the two corners
+        (2, 2) of the box round the laser positions and hits, which the grid must cover:
+        clearing beyond it is clipped); raycast.scan_extent."""
         laser_poses = laser_poses_of(self.island.poses, self.laser_offset)
-        returns = beam_returns(scan.ranges, self.max_range, self.config.range_cap)
-        lengths = np.where(returns, scan.ranges, self.config.no_return_range)
-        ends = beam_endpoints(laser_poses, lengths, scan.angles).reshape(len(laser_poses), -1, 2)
-        return laser_poses, ends, returns
-
-    @staticmethod
-    def _mapped_points(laser_poses: np.ndarray, ends: np.ndarray, returns: np.ndarray):
-        """The laser positions and hits the grid must cover (clearing beyond it is clipped)."""
-        return np.concatenate([ends[:, returns].reshape(-1, 2), laser_poses[:, :2]])
+        config = self.config
+        boxes, mapped = scan_extent(
+            laser_poses,
+            scan.ranges,
+            scan.angles,
+            self.max_range,
+            config.range_cap,
+            config.no_return_range,
+        )
+        return laser_poses, boxes, mapped.reshape(2, 2)
 
     def update_maps(self, scan: Scan) -> None:
         """Integrate ``scan`` into every particle's map at its current pose (Table 9.1), growing
         the grid first if the scan reaches beyond it."""
         island, config = self.island, self.config
-        laser_poses, ends, returns = self._traced_beams(scan)
-        if config.size is None:
-            endpoints = self._mapped_points(laser_poses, ends, returns)
-            if not island.geometry.covers(endpoints):
-                grown = island.geometry.grown_to_cover(endpoints)
-                island.maps.regrown(island.geometry, grown)
-                island.geometry = grown
+        laser_poses, boxes, mapped = self._scan_extent(scan)
+        if config.size is None and not island.geometry.covers(mapped):
+            grown = island.geometry.grown_to_cover(mapped)
+            island.maps.regrown(island.geometry, grown)
+            island.geometry = grown
         maps, lattice, parts = island.maps, self._lattice(), self._parts()
-        writers = maps.writers(len(parts), self._tiles_in_reach(laser_poses, ends), self.beam_tiles)
+        writers = maps.writers(len(parts), self._tiles_in_reach(boxes), self.beam_tiles)
         self._on_threads(
             lambda part, writer: integrate_scans_with(
                 maps,
@@ -320,16 +319,15 @@ class IslandFilter:
         )
         maps.settle(writers)
 
-    def _tiles_in_reach(self, laser_poses: np.ndarray, ends: np.ndarray) -> int:
+    def _tiles_in_reach(self, boxes: np.ndarray) -> int:
         """Bound on the tiles the particles' map updates can write: for each particle, those in
-        the box around its traced beams ``ends`` (K, n, 2), one tile wider in case a beam's
-        floating-point end falls into the next cell."""
+        the box round its laser and traced beams (``boxes`` (K, 4), min x, min y, max x, max
+        y), one tile wider for good measure."""
         geometry = self.island.geometry
-        points = np.concatenate([ends, laser_poses[:, None, :2]], axis=1)
-        tiles = geometry.cells_of(points.reshape(-1, 2)).reshape(points.shape) // TILE
+        tiles = geometry.cells_of(boxes.reshape(-1, 2)).reshape(-1, 2, 2) // TILE
         rows, columns = table_shape(geometry)
-        low = np.maximum(tiles.min(axis=1) - 1, 0)
-        high = np.minimum(tiles.max(axis=1) + 1, [columns - 1, rows - 1])
+        low = np.maximum(tiles[:, 0] - 1, 0)
+        high = np.minimum(tiles[:, 1] + 1, [columns - 1, rows - 1])
         return int(np.prod(np.maximum(high - low + 1, 0), axis=1).sum())
 
     def _resample_if_degenerate(self) -> None:

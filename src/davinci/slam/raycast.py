@@ -78,12 +78,44 @@ def ray_buffer(range_cap: float, resolution: float) -> np.ndarray:
     return np.empty((2 * math.ceil(range_cap / resolution) + 4, 2), dtype=np.int64)
 
 
-def beam_endpoints(laser_poses: np.ndarray, ranges: np.ndarray, angles: np.ndarray) -> np.ndarray:
-    """World (x, y) of each beam's endpoint seen from each laser pose (K, 3): (K * n, 2)."""
-    headings = laser_poses[:, 2:3] + angles[None, :]
-    x = laser_poses[:, 0:1] + ranges[None, :] * np.cos(headings)
-    y = laser_poses[:, 1:2] + ranges[None, :] * np.sin(headings)
-    return np.stack([x.ravel(), y.ravel()], axis=1)
+@njit(cache=True)
+def scan_extent(
+    laser_poses: np.ndarray,
+    ranges: np.ndarray,
+    angles: np.ndarray,
+    max_range: float,
+    range_cap: float,
+    no_return_range: float,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Where one scan seen from each laser pose (K, 3) reaches, as (min x, min y, max x, max y)
+    boxes: each pose's (K, 4) round its position and the ends its beams are traced to (a
+    return to it, any other beam to ``no_return_range``, as the map update traces them), and
+    one (4,) round the positions and the returns' ends, what a grid must cover.
+
+    The ends are computed as occupancy.integrate_scan computes them, to the bit.
+    """
+    boxes = np.empty((laser_poses.shape[0], 4))
+    mapped = np.array([np.inf, np.inf, -np.inf, -np.inf])
+    for particle in range(laser_poses.shape[0]):
+        x, y, theta = laser_poses[particle]
+        box = boxes[particle]
+        box[0], box[1], box[2], box[3] = x, y, x, y
+        _extend(mapped, x, y)
+        for beam in range(ranges.shape[0]):
+            returned = beam_returns(ranges[beam], max_range, range_cap)
+            length = ranges[beam] if returned else no_return_range
+            heading = theta + angles[beam]
+            end_x, end_y = x + length * math.cos(heading), y + length * math.sin(heading)
+            _extend(box, end_x, end_y)
+            if returned:
+                _extend(mapped, end_x, end_y)
+    return boxes, mapped
+
+
+@njit(cache=True, inline="always")
+def _extend(box: np.ndarray, x: float, y: float) -> None:
+    box[0], box[1] = min(box[0], x), min(box[1], y)
+    box[2], box[3] = max(box[2], x), max(box[3], y)
 
 
 def laser_poses_of(robot_poses: np.ndarray, laser_offset: np.ndarray) -> np.ndarray:
