@@ -23,12 +23,12 @@ from __future__ import annotations
 import time
 from collections import defaultdict
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from davinci.io import ScanStream
 from davinci.maps import OccupancyMap
-from davinci.registration import GlobalMatcher
 from davinci.slam.config import SlamConfig
 from davinci.slam.mapreduce import (
     Progress,
@@ -40,8 +40,13 @@ from davinci.slam.mapreduce import (
 )
 from davinci.slam.records import decode_record, encode_record
 from davinci.team.config import TeamConfig
-from davinci.team.continuation import base_match_scores, run_continuation_task
-from davinci.team.fusion import Batch, TeamMap, fuse_batches, render
+
+if TYPE_CHECKING:
+    from davinci.team.fusion import Batch, TeamMap
+
+# Registration, continuation and fusion (scipy.ndimage, scipy.spatial, GTSAM: 0.6 s of CPU and
+# some 25 MiB) are imported by the functions that use them: every single-robot map task runs
+# through run_team_task, and would load them for nothing.
 
 
 def plan_team_tasks(config: SlamConfig, streams: Sequence[ScanStream]) -> list[bytes]:
@@ -92,6 +97,8 @@ def run_team_task(
         return run_map_task(record, scans, progress, threads)
     if base is None:
         raise ValueError("a continuation task needs the base map it continues from")
+    from davinci.team.continuation import run_continuation_task
+
     return run_continuation_task(record, scans, base, progress, threads)
 
 
@@ -109,6 +116,8 @@ def _selected_batches(
     by_batch: dict[int, list[bytes]], streams: Sequence[ScanStream]
 ) -> list[Batch]:
     """Every batch with its best particle's path."""
+    from davinci.team.fusion import Batch
+
     return [
         Batch(stream.robot, stream, selected_path(by_batch[index]))
         for index, stream in enumerate(streams)
@@ -123,6 +132,10 @@ def continue_on_base(
 ) -> TeamMap:
     """The continuation's best particles' paths, the map they render onto ``base``, and how
     well each path fits the base map where it overlaps it."""
+    from davinci.registration import GlobalMatcher
+    from davinci.team.continuation import base_match_scores
+    from davinci.team.fusion import TeamMap, render
+
     began = time.perf_counter()
     batches = _selected_batches(by_batch, streams)
     matcher = GlobalMatcher(base)
@@ -155,6 +168,8 @@ def run_team_reduce(
             raise ValueError("a continuation's reduce needs the base map it continues from")
         team = continue_on_base(by_batch, streams, config, base)
     else:
+        from davinci.team.fusion import fuse_batches
+
         team = fuse_batches(_selected_batches(by_batch, streams), config, team_config, base)
     meta = {
         "kind": "team_reduction",
