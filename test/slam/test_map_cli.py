@@ -162,3 +162,21 @@ def test_davinci_map_rejects_a_negative_odometry_noise(tmp_path):
         text=True,
     )
     assert done.returncode == 2 and "alphas" in done.stderr
+
+
+def test_a_single_robot_davinci_map_loads_no_team_planning_or_hadoop_code(tmp_path):
+    """Start-up is part of every run's wall time: registration (scipy.ndimage), team fusion
+    (GTSAM, scipy.spatial), planning and Hadoop are for other commands and team builds."""
+    log = tmp_path / "intel-head.clf"
+    write_carmen(log, open_scan_stream(INTEL_LOG)[:10])
+    unused = ["gtsam", "scipy.ndimage", "scipy.spatial", "scipy.stats", "davinci.registration"]
+    unused += ["davinci.team.fusion", "davinci.planning", "davinci.hadoop.lifecycle", "tornado"]
+    script = (
+        "import sys; from davinci.cli import main; "
+        f"code = main(['map', {str(log)!r}, '-o', {str(tmp_path / 'out')!r}, '--particles', '2']); "
+        f"print(sorted(set({unused!r}) & set(sys.modules))); sys.exit(code)"
+    )
+    done = subprocess.run(["python", "-c", script], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip().splitlines()[-1] == "[]"
+    assert (tmp_path / "out" / "map.pgm").exists()

@@ -23,19 +23,24 @@ COMMANDS = [
 ]
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The parser of every subcommand, or of ``command`` alone if it names one: a run then
+    imports only its own subcommand's module (the others pull in planning's scipy.ndimage,
+    Hadoop, the gateway: a second of start-up for a ``davinci map``)."""
     parser = argparse.ArgumentParser(
         prog="davinci",
         description="DAvinCi: robot data, FastSLAM map building and map serving.",
     )
     subparsers = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    for name in COMMANDS:
+    named = f"{command}_cmd"
+    for name in [named] if named in COMMANDS else COMMANDS:
         importlib.import_module(f"davinci.cli.{name}").register(subparsers)
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
+    argv = sys.argv[1:] if argv is None else argv
+    args = build_parser(argv[0] if argv else None).parse_args(argv)
     try:
         return int(args.func(args) or 0)
     except DataError as error:
