@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from davinci.slam.grid import GridGeometry
-from davinci.slam.occupancy import integrate_scans_with, tiles_a_beam_crosses
+from davinci.slam.occupancy import ScanUpdate, integrate_scans_with, tiles_a_beam_crosses
 from davinci.slam.tiles import ParticleMaps
 
 ROOM = (0.0, 0.0, 6.0, 4.0)
@@ -43,12 +43,7 @@ def scan_into(
     ``obstacle`` or more (default: one hit's)."""
     poses = np.tile(np.asarray(pose, dtype=np.float64), (len(maps), 1))
     writers = maps.writers(1, maps.tables.size, tiles_a_beam_crosses(cap, geometry.resolution))
-    integrate_scans_with(
-        maps,
-        writers[0],
-        slice(0, len(maps)),
-        np.array(geometry.to_list()),
-        poses,
+    update = ScanUpdate(
         np.asarray(ranges, dtype=np.float64),
         np.asarray(angles, dtype=np.float64),
         max_range,
@@ -58,6 +53,9 @@ def scan_into(
         HIT,
         MISS,
         limit,
+    )
+    integrate_scans_with(
+        maps, writers[0], slice(0, len(maps)), np.array(geometry.to_list()), poses, update
     )
     maps.settle(writers)
 

@@ -11,7 +11,7 @@ from davinci.io import open_scan_stream
 from davinci.slam.config import SlamConfig
 from davinci.slam.grid import LOG_ODDS, GridGeometry
 from davinci.slam.island import Island, IslandFilter
-from davinci.slam.occupancy import integrate_scans_with, tiles_a_beam_crosses
+from davinci.slam.occupancy import ScanUpdate, integrate_scans_with, tiles_a_beam_crosses
 from davinci.slam.tiles import HIGH_WATER, ParticleMaps, compact, concatenate, own_tile
 
 GEOMETRY = GridGeometry(-1.0, -1.0, 0.05, 160, 120)
@@ -103,10 +103,10 @@ def test_a_writer_out_of_spare_tiles_refuses_a_copy_instead_of_writing_past_them
 def test_a_writer_too_small_for_one_beam_fails_instead_of_looping():
     maps = mapped(1)
     (writer,) = maps.writers(1, maps.tables.size, 1, margin=0)
-    beams = (np.array([3.0]), np.zeros(1), 80.0, 30.0, 30.0, HIT, HIT, MISS, LIMIT)
+    update = ScanUpdate(np.array([3.0]), np.zeros(1), 80.0, 30.0, 30.0, HIT, HIT, MISS, LIMIT)
     with pytest.raises(IndexError, match="crosses more tiles"):
         integrate_scans_with(
-            maps, writer, slice(0, 1), np.array(GEOMETRY.to_list()), POSE[None], *beams
+            maps, writer, slice(0, 1), np.array(GEOMETRY.to_list()), POSE[None], update
         )
 
 
@@ -123,12 +123,12 @@ def test_maps_updated_in_slices_on_threads_are_the_maps_updated_in_one():
         step = tiles_a_beam_crosses(30.0, GEOMETRY.resolution)
         writers = maps.writers(len(parts), maps.tables.size, step, margin=0)
         laser_poses = np.tile(pose, (5, 1))
-        beams = (room_ranges(pose), ANGLES, 80.0, 30.0, 30.0, HIT, HIT, MISS, LIMIT)
+        update = ScanUpdate(room_ranges(pose), ANGLES, 80.0, 30.0, 30.0, HIT, HIT, MISS, LIMIT)
         lattice = np.array(GEOMETRY.to_list())
         with ThreadPoolExecutor(len(parts)) as threads:
             runs = [
                 threads.submit(
-                    integrate_scans_with, maps, writer, part, lattice, laser_poses, *beams
+                    integrate_scans_with, maps, writer, part, lattice, laser_poses, update
                 )
                 for part, writer in zip(parts, writers, strict=True)
             ]
@@ -168,7 +168,7 @@ def test_the_reservation_before_a_map_update_covers_every_tile_it_writes():
         island.maps.pool[:2] = [0, 1]
         island_filter.update_maps(scan)
         written = island.maps.tiles_in_use - 1
-        _, boxes, _ = island_filter._scan_extent(scan)
+        _, boxes, _ = island_filter._scan_extent(island_filter._scan_update(scan))
         assert written <= island_filter._tiles_in_reach(boxes)
         no_returns += int((scan.ranges >= 80.0).sum())
     assert no_returns > 0

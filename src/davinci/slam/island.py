@@ -10,7 +10,7 @@ from __future__ import annotations
 import itertools
 import os
 from collections.abc import Callable
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import ThreadPoolExecutor, wait
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -21,7 +21,7 @@ from davinci.slam.correlation import map_correlation
 from davinci.slam.grid import TILE, GridGeometry, to_fixed_log_odds
 from davinci.slam.likelihood_field import usable_beams
 from davinci.slam.motion import odometry_deltas, sample_motion_model_odometry, wrap_angle
-from davinci.slam.occupancy import integrate_scans_with, tiles_a_beam_crosses
+from davinci.slam.occupancy import ScanUpdate, integrate_scans_with, tiles_a_beam_crosses
 from davinci.slam.odometry_calibration import OdometryCalibration, particle_increments
 from davinci.slam.paths import ParticlePaths
 from davinci.slam.raycast import laser_poses_of, ray_buffer, scan_extent
@@ -183,7 +183,7 @@ class IslandFilter:
             island.geometry = GridGeometry.centred(x, y, config.resolution, width, height)
         else:
             seed = GridGeometry(*island.poses[0, :2], config.resolution, 1, 1)
-            island.geometry = seed.grown_to_cover(self._scan_extent(scan)[2])
+            island.geometry = seed.grown_to_cover(self._scan_extent(self._scan_update(scan))[2])
         island.maps = ParticleMaps.empty(len(island), island.geometry)
 
     def _propose_and_weigh(self, scan: Scan) -> np.ndarray:
@@ -221,14 +221,15 @@ class IslandFilter:
         return [slice(start, stop) for start, stop in itertools.pairwise(bounds) if stop > start]
 
     def _on_threads(self, run: Callable, *arguments: list) -> list:
-        """``run(part, *the part's arguments)`` for each of the parts, one a thread; their
-        outputs in the parts' order."""
-        parts = self._parts()
-        if len(parts) == 1:
-            return [run(parts[0], *(each[0] for each in arguments))]
-        pool = _thread_pool(self.threads)
-        runs = [pool.submit(run, *each) for each in zip(parts, *arguments, strict=True)]
-        return [each.result() for each in runs]
+        """``run(part, *the part's arguments)`` for each of the parts, one a thread (the first
+        on this one, which would only wait otherwise); their outputs in the parts' order."""
+        jobs = list(zip(self._parts(), *arguments, strict=True))
+        others = [_thread_pool(self.threads - 1).submit(run, *job) for job in jobs[1:]]
+        try:
+            first = run(*jobs[0])
+        finally:
+            wait(others)  # none may still be writing when this returns, or raises
+        return [first] + [other.result() for other in others]
 
     def _over_particles(self, kernel: Callable, *arguments: object):
         """``kernel(tables, tiles, lattice, poses, laser_offset, *arguments)`` for all particles,
@@ -271,28 +272,34 @@ class IslandFilter:
         )
         return np.log(np.maximum(rho, CORRELATION_FLOOR))
 
-    def _scan_extent(self, scan: Scan) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(laser poses (K, 3), the box each one's traced beams span (K, 4), the two corners
-        (2, 2) of the box round the laser positions and hits, which the grid must cover:
-        clearing beyond it is clipped); raycast.scan_extent."""
-        laser_poses = laser_poses_of(self.island.poses, self.laser_offset)
+    def _scan_update(self, scan: Scan) -> ScanUpdate:
         config = self.config
-        boxes, mapped = scan_extent(
-            laser_poses,
+        return ScanUpdate(
             scan.ranges,
             scan.angles,
             self.max_range,
             config.range_cap,
             config.no_return_range,
+            self.obstacle,
+            self.hit,
+            self.miss,
+            self.limit,
         )
+
+    def _scan_extent(self, update: ScanUpdate) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(laser poses (K, 3), the box each one's traced beams span (K, 4), the two corners
+        (2, 2) of the box round the laser positions and hits, which the grid must cover:
+        clearing beyond it is clipped); raycast.scan_extent."""
+        laser_poses = laser_poses_of(self.island.poses, self.laser_offset)
+        boxes, mapped = scan_extent(laser_poses, *update.beams)
         return laser_poses, boxes, mapped.reshape(2, 2)
 
     def update_maps(self, scan: Scan) -> None:
         """Integrate ``scan`` into every particle's map at its current pose (Table 9.1), growing
         the grid first if the scan reaches beyond it."""
-        island, config = self.island, self.config
-        laser_poses, boxes, mapped = self._scan_extent(scan)
-        if config.size is None and not island.geometry.covers(mapped):
+        island, update = self.island, self._scan_update(scan)
+        laser_poses, boxes, mapped = self._scan_extent(update)
+        if self.config.size is None and not island.geometry.covers(mapped):
             grown = island.geometry.grown_to_cover(mapped)
             island.maps.regrown(island.geometry, grown)
             island.geometry = grown
@@ -300,20 +307,7 @@ class IslandFilter:
         writers = maps.writers(len(parts), self._tiles_in_reach(boxes), self.beam_tiles)
         self._on_threads(
             lambda part, writer: integrate_scans_with(
-                maps,
-                writer,
-                part,
-                lattice,
-                laser_poses,
-                scan.ranges,
-                scan.angles,
-                self.max_range,
-                config.range_cap,
-                config.no_return_range,
-                self.obstacle,
-                self.hit,
-                self.miss,
-                self.limit,
+                maps, writer, part, lattice, laser_poses, update
             ),
             writers,
         )

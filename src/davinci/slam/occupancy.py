@@ -17,6 +17,7 @@ a cell crossed by several beams of one scan is updated once per beam.
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -132,6 +133,9 @@ def integrate_scans(
     replaced: np.ndarray,
     lattice: np.ndarray,
     laser_poses: np.ndarray,
+    cells: np.ndarray,
+    first_particle: int,
+    first_beam: int,
     ranges: np.ndarray,
     angles: np.ndarray,
     max_range: float,
@@ -141,9 +145,6 @@ def integrate_scans(
     hit: int,
     miss: int,
     limit: int,
-    cells: np.ndarray,
-    first_particle: int,
-    first_beam: int,
 ) -> tuple[int, int]:
     """Update the maps (K tables) with the same scan, each seen from its own laser pose, from
     beam ``first_beam`` of map ``first_particle`` on, until the writer (``spares``,
@@ -180,26 +181,40 @@ def integrate_scans(
     return tables.shape[0], 0
 
 
+class ScanUpdate(NamedTuple):
+    """One scan and the inverse sensor model it is mapped with: what integrate_scans takes
+    after the maps, the writer, the grid and the laser poses."""
+
+    ranges: np.ndarray
+    angles: np.ndarray
+    max_range: float
+    range_cap: float
+    no_return_range: float
+    obstacle: int
+    """Fixed-point log-odds (grid.to_fixed_log_odds), as the next three."""
+    hit: int
+    miss: int
+    limit: int
+
+    @property
+    def beams(self) -> tuple:
+        """Where the beams are traced to, as raycast.scan_extent takes it: ranges, angles, max
+        range, range cap, no-return range."""
+        return tuple(self[:5])
+
+
 def integrate_scans_with(
     maps: ParticleMaps,
     writer: TileWriter,
     part: slice,
     lattice: np.ndarray,
     laser_poses: np.ndarray,
-    ranges: np.ndarray,
-    angles: np.ndarray,
-    max_range: float,
-    range_cap: float,
-    no_return_range: float,
-    obstacle: int,
-    hit: int,
-    miss: int,
-    limit: int,
+    update: ScanUpdate,
 ) -> None:
-    """Update the maps ``part`` of ``maps`` with one scan through ``writer`` (one of
-    ParticleMaps.writers, settled when every part is done), refilling it from the pool
-    whenever it runs short."""
-    tables, cells = maps.tables[part], ray_buffer(range_cap, lattice[2])
+    """Integrate ``update`` into the maps ``part`` of ``maps``, seen from ``laser_poses`` (K,
+    3), through ``writer`` (one of ParticleMaps.writers, settled when every part is done),
+    refilling it from the pool whenever it runs short."""
+    tables, cells = maps.tables[part], ray_buffer(update.range_cap, lattice[2])
     particle, beam = 0, 0
     while particle < len(tables):
         maps.refill(writer)
@@ -212,18 +227,10 @@ def integrate_scans_with(
             writer.replaced,
             lattice,
             laser_poses[part],
-            ranges,
-            angles,
-            max_range,
-            range_cap,
-            no_return_range,
-            obstacle,
-            hit,
-            miss,
-            limit,
             cells,
             particle,
             beam,
+            *update,
         )
         if (particle, beam) == stalled:  # fail rather than loop for ever
             raise IndexError(f"beam {beam} crosses more tiles than a TileWriter holds")
