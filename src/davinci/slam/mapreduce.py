@@ -126,7 +126,8 @@ def run_map_task(
 ) -> bytes:
     """Run one island's filter over its window of ``scans``; returns the ``island`` record.
 
-    ``threads`` share the island's scan matching (the record it returns does not depend on it).
+    ``threads`` share the island's scan matching, weighing and map updates (the record it
+    returns does not depend on it).
     """
     meta, arrays = decode_record(record, "map_task")
     config = SlamConfig.from_dict(meta["config"])
