@@ -11,6 +11,11 @@ Each cell holds CHANNELS int8 values (see davinci.slam.grid): log-odds, the mean
 and the number of hits averaged. Tile UNKNOWN (index 0 of every pool) is all zero and shared by
 every map wherever nothing was written: reading a cell never needs a branch, and writing into
 an unknown tile is copy on write like writing into any shared tile.
+
+A map update runs on several threads, each over a slice of the maps through its own
+TileWriter: spare tiles it takes from the pool as it needs them, and a log of the shared tiles
+it replaced, whose references are given back only when every slice is done (own_tile). Each
+map then copies exactly the tiles that were shared when the update began, whatever the split.
 """
 
 from __future__ import annotations
