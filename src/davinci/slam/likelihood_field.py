@@ -25,6 +25,9 @@ from davinci.slam.tiles import cell_start
 
 FREE_STEP_CELLS = math.sqrt(2.0)
 """How far before the endpoint (in cells) the "beam came through free space" cell is looked at."""
+GIVE_UP_SLACK = 1e-9
+"""Per beam: how far below ``to_beat`` a score's bound must be before likelihood_field_score gives
+up, so that floating-point rounding can never make it give up a score that would have won."""
 
 
 def usable_beams(
@@ -53,9 +56,14 @@ def likelihood_field_score(
     sigma: float,
     likelihood_sigma: float,
     null_log_likelihood: float,
+    to_beat: float = -math.inf,
 ) -> tuple[float, float, int]:
     """(match score, log-likelihood, beams with an obstacle found) of a scan at ``laser_pose``
     on one particle's map (tile ``table``; ``lattice`` = origin x, y, resolution, width, height).
+
+    A hill climb only needs a candidate's score if it beats the best so far: each beam adds at
+    most 1 to it, so once the score so far plus the beams left cannot exceed ``to_beat`` the
+    scan is given up (match score -inf, the other two not computed).
     """
     origin_x, origin_y, resolution = lattice[0], lattice[1], lattice[2]
     width, height = int(lattice[3]), int(lattice[4])
@@ -64,6 +72,8 @@ def likelihood_field_score(
     hit_scale = resolution / HIT_OFFSET_SCALE
     # Flat views: one index per cell instead of four (numba checks each for wraparound).
     cells, table_cells, tile_columns = tiles.reshape(-1), table.reshape(-1), table.shape[1]
+    # Rounding in the sum of up to n terms <= 1 stays far below this (about n^2 * 1.1e-16).
+    give_up_below = to_beat - hits.shape[0] * GIVE_UP_SLACK
     score = 0.0
     log_likelihood = 0.0
     found_count = 0
@@ -105,4 +115,6 @@ def likelihood_field_score(
             found_count += 1
         else:
             log_likelihood += null_log_likelihood / likelihood_sigma
+        if score + (hits.shape[0] - 1 - beam) < give_up_below:
+            return -math.inf, 0.0, 0
     return score, log_likelihood, found_count

@@ -26,7 +26,9 @@ def _laser_pose(pose: np.ndarray, offset: np.ndarray, out: np.ndarray) -> np.nda
 
 
 @njit(cache=True)
-def _score(table, tiles, lattice, pose, laser_offset, hits, directions, params, laser):
+def _score(
+    table, tiles, lattice, pose, laser_offset, hits, directions, params, laser, to_beat=-math.inf
+):
     kernel, occupied_above, sigma, likelihood_sigma, null_ll = params
     return likelihood_field_score(
         table,
@@ -40,6 +42,7 @@ def _score(table, tiles, lattice, pose, laser_offset, hits, directions, params, 
         sigma,
         likelihood_sigma,
         null_ll,
+        to_beat,
     )
 
 
@@ -83,6 +86,7 @@ def hill_climb(
                 directions,
                 params,
                 laser,
+                current_score,  # a candidate that cannot beat it is given up part-way
             )[0]
             if score > current_score:
                 current_score = score
