@@ -13,7 +13,7 @@ import math
 import numpy as np
 from numba import njit
 
-from davinci.slam.likelihood_field import likelihood_field_score
+from davinci.slam.likelihood_field import likelihood_field_score, match_score
 
 
 @njit(cache=True)
@@ -26,11 +26,11 @@ def _laser_pose(pose: np.ndarray, offset: np.ndarray, out: np.ndarray) -> np.nda
 
 
 @njit(cache=True)
-def _score(
-    table, tiles, lattice, pose, laser_offset, hits, directions, params, laser, to_beat=-math.inf
+def _match_score(
+    table, tiles, lattice, pose, laser_offset, hits, directions, params, laser, to_beat
 ):
-    kernel, occupied_above, sigma, likelihood_sigma, null_ll = params
-    return likelihood_field_score(
+    kernel, occupied_above, sigma = params[0], params[1], params[2]
+    return match_score(
         table,
         tiles,
         lattice,
@@ -40,8 +40,6 @@ def _score(
         int(kernel),
         int(occupied_above),
         sigma,
-        likelihood_sigma,
-        null_ll,
         to_beat,
     )
 
@@ -53,9 +51,9 @@ def hill_climb(
     """Best pose found from ``start`` and its match score (Grisetti's ScanMatcher::optimize)."""
     laser = np.empty(3)
     current = start.copy()
-    current_score = _score(
-        table, tiles, lattice, current, laser_offset, hits, directions, params, laser
-    )[0]
+    current_score = _match_score(
+        table, tiles, lattice, current, laser_offset, hits, directions, params, laser, -math.inf
+    )
     linear, angular = steps[0], steps[1]
     best_score = -1.0
     refinement = 0
@@ -76,7 +74,7 @@ def hill_climb(
             candidate[:] = current
             axis, sign = move // 2, 1.0 if move % 2 == 0 else -1.0
             candidate[axis] += sign * (angular if axis == 2 else linear)
-            score = _score(
+            score = _match_score(
                 table,
                 tiles,
                 lattice,
@@ -87,7 +85,7 @@ def hill_climb(
                 params,
                 laser,
                 current_score,  # a candidate that cannot beat it is given up part-way
-            )[0]
+            )
             if score > current_score:
                 current_score = score
                 best_candidate[:] = candidate
@@ -124,18 +122,21 @@ def match_particles(
 @njit(cache=True, nogil=True)
 def weigh_particles(tables, tiles, lattice, poses, laser_offset, hits, directions, params):
     """Log-likelihood of the scan for every particle at its pose, without matching."""
+    kernel, occupied_above, sigma, likelihood_sigma, null_ll = params
     log_likelihoods = np.empty(poses.shape[0])
     laser = np.empty(3)
     for particle in range(poses.shape[0]):
-        log_likelihoods[particle] = _score(
+        log_likelihoods[particle] = likelihood_field_score(
             tables[particle],
             tiles,
             lattice,
-            poses[particle],
-            laser_offset,
+            _laser_pose(poses[particle], laser_offset, laser),
             hits,
             directions,
-            params,
-            laser,
+            int(kernel),
+            int(occupied_above),
+            sigma,
+            likelihood_sigma,
+            null_ll,
         )[1]
     return log_likelihoods
