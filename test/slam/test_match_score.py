@@ -1,0 +1,133 @@
+"""The scan matcher's score gives up only on candidates that cannot win: same climb to the bit.
+
+Checked on a map that SLAM built from the first Intel scans, against the measurement model's
+full score and against a hill climb written out here that scores every candidate in full.
+"""
+
+import math
+
+import numpy as np
+import pytest
+from testpaths import INTEL_LOG
+
+from davinci.io import open_scan_stream
+from davinci.slam.config import SlamConfig
+from davinci.slam.island import Island, IslandFilter
+from davinci.slam.likelihood_field import likelihood_field_score, match_score, usable_beams
+from davinci.slam.raycast import laser_poses_of
+from davinci.slam.scan_matcher import hill_climb
+
+KERNEL, OCCUPIED_ABOVE, SIGMA = 1, 0, 0.005
+PARAMS = np.array([KERNEL, OCCUPIED_ABOVE, SIGMA, 0.075, -0.5])
+STEPS = np.array([0.05, 0.05])
+REFINEMENTS = 5
+
+
+@pytest.fixture(scope="module")
+def intel():
+    """(table, tiles, lattice, laser pose, hits, directions): particle 0's map after 40 Intel
+    scans, its laser's pose and the beams of the last of them."""
+    scans = open_scan_stream(INTEL_LOG)[:40]
+    island = Island.starting_at(scans[0].odom_pose, 2)
+    config = SlamConfig(particles=2, resolution=0.05, seed=3)
+    mapper = IslandFilter(
+        island, config, scans.max_range, scans.laser_offset, np.random.default_rng(3)
+    )
+    for scan in scans:
+        mapper.process(scan)
+    hits, directions = usable_beams(scans[-1].ranges, scans[-1].angles, scans.max_range, 30.0, 0)
+    lattice = np.array(island.geometry.to_list())
+    laser_pose = laser_poses_of(island.poses[:1], scans.laser_offset)[0]
+    return island.maps.tables[0], island.maps.tiles, lattice, laser_pose, hits, directions
+
+
+def full_score(intel, pose):
+    table, tiles, lattice, _, hits, directions = intel
+    return likelihood_field_score(
+        table, tiles, lattice, pose, hits, directions, KERNEL, OCCUPIED_ABOVE, SIGMA, 0.075, -0.5
+    )[0]
+
+
+def given_up_score(intel, pose, to_beat):
+    table, tiles, lattice, _, hits, directions = intel
+    return match_score(
+        table, tiles, lattice, pose, hits, directions, KERNEL, OCCUPIED_ABOVE, SIGMA, to_beat
+    )
+
+
+def test_the_match_score_is_the_likelihood_fields_score_to_the_bit(intel):
+    rng = np.random.default_rng(0)
+    _, _, lattice, pose, hits, _ = intel
+    width, height = lattice[2] * lattice[3], lattice[2] * lattice[4]
+    near = pose + rng.normal(0.0, [0.03, 0.03, 0.02], (200, 3))
+    # Poses anywhere on the grid and off it: endpoints outside, windows cut by its edges.
+    anywhere = np.column_stack(
+        [
+            rng.uniform(lattice[0] - 10.0, lattice[0] + width + 10.0, 200),
+            rng.uniform(lattice[1] - 10.0, lattice[1] + height + 10.0, 200),
+            rng.uniform(-math.pi, math.pi, 200),
+        ]
+    )
+    scores = [full_score(intel, p) for p in [*near, *anywhere]]
+    assert full_score(intel, pose) > 0.5 * len(hits)  # the scan is in the map at this pose
+    assert min(scores) == 0.0  # and some see nothing of it
+    for p, score in zip([*near, *anywhere], scores, strict=True):
+        assert given_up_score(intel, p, -math.inf) == score
+
+
+def test_a_score_is_given_up_only_when_it_cannot_beat_the_bar(intel):
+    rng = np.random.default_rng(1)
+    pose = intel[3]
+    given_up = 0
+    for p in pose + rng.normal(0.0, [0.05, 0.05, 0.03], (300, 3)):
+        score = full_score(intel, p)
+        for to_beat in (score - 1e-9, score, score + 1e-9, score + 5.0, rng.uniform(0, 200)):
+            result = given_up_score(intel, p, to_beat)
+            if result == -math.inf:
+                given_up += 1
+                assert score <= to_beat
+            else:
+                assert result == score
+        # Just below its own score: it would win, so it is never given up.
+        assert given_up_score(intel, p, score - 1e-9) == score
+    assert given_up > 300  # the bars above the score do make it give up
+
+
+def climb_scoring_every_candidate(intel, start):
+    """GMapping's optimize as the scan matcher runs it, every candidate scored in full."""
+    current, current_score = start.copy(), full_score(intel, start)
+    linear, angular = STEPS
+    best_score, refinement, came_back = -1.0, 0, -1
+    while current_score > best_score or refinement < REFINEMENTS:
+        if best_score >= current_score:
+            refinement += 1
+            linear, angular = linear * 0.5, angular * 0.5
+        best_score, best_candidate, taken = current_score, current.copy(), -1
+        for move in range(6):
+            if move == came_back:
+                continue
+            candidate = current.copy()
+            candidate[move // 2] += (1.0 if move % 2 == 0 else -1.0) * (
+                angular if move // 2 == 2 else linear
+            )
+            score = full_score(intel, candidate)
+            if score > current_score:
+                current_score, best_candidate, taken = score, candidate, move
+        current = best_candidate
+        came_back = taken ^ 1 if taken >= 0 else -1
+    return current, current_score
+
+
+def test_the_hill_climb_ends_where_scoring_every_candidate_in_full_does(intel):
+    table, tiles, lattice, pose, hits, directions = intel
+    rng = np.random.default_rng(2)
+    moved = 0
+    for start in pose + rng.normal(0.0, [0.08, 0.08, 0.04], (12, 3)):
+        matched, score = hill_climb(
+            table, tiles, lattice, start, np.zeros(3), hits, directions, PARAMS, STEPS, REFINEMENTS
+        )
+        expected, expected_score = climb_scoring_every_candidate(intel, start)
+        np.testing.assert_array_equal(matched, expected)
+        assert score == expected_score
+        moved += int(np.hypot(*(matched[:2] - start[:2])) > 0.02)
+    assert moved >= 6  # the climbs did go somewhere
