@@ -26,8 +26,8 @@ from davinci.slam.tiles import cell_start
 FREE_STEP_CELLS = math.sqrt(2.0)
 """How far before the endpoint (in cells) the "beam came through free space" cell is looked at."""
 GIVE_UP_SLACK = 1e-9
-"""Per beam: how far below ``to_beat`` a score's bound must be before match_score gives up, so
-that floating-point rounding can never make it give up a score that would have won."""
+"""Per beam: how far below ``to_beat`` a score's bound must be before likelihood_field_score gives
+up, so that floating-point rounding can never make it give up a score that would have won."""
 
 
 def usable_beams(
@@ -56,135 +56,65 @@ def likelihood_field_score(
     sigma: float,
     likelihood_sigma: float,
     null_log_likelihood: float,
+    to_beat: float = -math.inf,
 ) -> tuple[float, float, int]:
     """(match score, log-likelihood, beams with an obstacle found) of a scan at ``laser_pose``
     on one particle's map (tile ``table``; ``lattice`` = origin x, y, resolution, width, height).
+
+    A hill climb only needs a candidate's score if it beats the best so far: each beam adds at
+    most 1 to it, so once the score so far plus the beams left cannot exceed ``to_beat`` the
+    scan is given up (match score -inf, the other two not computed).
     """
+    origin_x, origin_y, resolution = lattice[0], lattice[1], lattice[2]
+    width, height = int(lattice[3]), int(lattice[4])
+    cos, sin = math.cos(laser_pose[2]), math.sin(laser_pose[2])
+    free_back = FREE_STEP_CELLS * resolution
+    hit_scale = resolution / HIT_OFFSET_SCALE
     # Flat views: one index per cell instead of four (numba checks each for wraparound).
     cells, table_cells, tile_columns = tiles.reshape(-1), table.reshape(-1), table.shape[1]
-    cos, sin = math.cos(laser_pose[2]), math.sin(laser_pose[2])
+    # Rounding in the sum of up to n terms <= 1 stays far below this (about n^2 * 1.1e-16).
+    give_up_below = to_beat - hits.shape[0] * GIVE_UP_SLACK
     score = 0.0
     log_likelihood = 0.0
     found_count = 0
     for beam in range(hits.shape[0]):
-        best = _nearest_obstacle_squared(
-            cells,
-            table_cells,
-            tile_columns,
-            lattice,
-            laser_pose,
-            cos,
-            sin,
-            hits,
-            directions,
-            beam,
-            kernel,
-            occupied_above,
-        )
+        hx = laser_pose[0] + cos * hits[beam, 0] - sin * hits[beam, 1]
+        hy = laser_pose[1] + sin * hits[beam, 0] + cos * hits[beam, 1]
+        dx = cos * directions[beam, 0] - sin * directions[beam, 1]
+        dy = sin * directions[beam, 0] + cos * directions[beam, 1]
+        hit_column = math.floor((hx - origin_x) / resolution)
+        hit_row = math.floor((hy - origin_y) / resolution)
+        free_column = math.floor((hx - free_back * dx - origin_x) / resolution) - hit_column
+        free_row = math.floor((hy - free_back * dy - origin_y) / resolution) - hit_row
+        best = math.inf
+        for row in range(max(hit_row - kernel, 0), min(hit_row + kernel + 1, height)):
+            for column in range(max(hit_column - kernel, 0), min(hit_column + kernel + 1, width)):
+                cell = cell_start(table_cells, tile_columns, row, column)
+                if cells[cell + LOG_ODDS] <= occupied_above:
+                    continue
+                before_row, before_column = row + free_row, column + free_column
+                if (
+                    0 <= before_row < height
+                    and 0 <= before_column < width
+                    and cells[
+                        cell_start(table_cells, tile_columns, before_row, before_column) + LOG_ODDS
+                    ]
+                    > occupied_above
+                ):
+                    continue
+                # Distance to the cell's mean hit position, or its centre if it has none.
+                cx = origin_x + (column + 0.5) * resolution - hx
+                cy = origin_y + (row + 0.5) * resolution - hy
+                if cells[cell + HIT_COUNT] > 0:
+                    cx += cells[cell + HIT_X] * hit_scale
+                    cy += cells[cell + HIT_Y] * hit_scale
+                best = min(best, cx * cx + cy * cy)
         if best < math.inf:
             score += math.exp(-best / sigma)
             log_likelihood -= best / likelihood_sigma
             found_count += 1
         else:
             log_likelihood += null_log_likelihood / likelihood_sigma
-    return score, log_likelihood, found_count
-
-
-@njit(cache=True)
-def match_score(
-    table: np.ndarray,
-    tiles: np.ndarray,
-    lattice: np.ndarray,
-    laser_pose: np.ndarray,
-    hits: np.ndarray,
-    directions: np.ndarray,
-    kernel: int,
-    occupied_above: int,
-    sigma: float,
-    to_beat: float = -math.inf,
-) -> float:
-    """likelihood_field_score's match score alone, or -inf once it cannot exceed ``to_beat``.
-
-    A hill climb only needs a candidate's score if it beats the best so far: each beam adds at
-    most 1, so the scan is given up as soon as the score so far plus the beams left falls short.
-    """
-    cells, table_cells, tile_columns = tiles.reshape(-1), table.reshape(-1), table.shape[1]
-    cos, sin = math.cos(laser_pose[2]), math.sin(laser_pose[2])
-    # Rounding in the sum of up to n terms <= 1 stays far below this (about n^2 * 1.1e-16).
-    give_up_below = to_beat - hits.shape[0] * GIVE_UP_SLACK
-    score = 0.0
-    for beam in range(hits.shape[0]):
-        best = _nearest_obstacle_squared(
-            cells,
-            table_cells,
-            tile_columns,
-            lattice,
-            laser_pose,
-            cos,
-            sin,
-            hits,
-            directions,
-            beam,
-            kernel,
-            occupied_above,
-        )
-        if best < math.inf:
-            score += math.exp(-best / sigma)
         if score + (hits.shape[0] - 1 - beam) < give_up_below:
-            return -math.inf
-    return score
-
-
-@njit(cache=True, inline="always")
-def _nearest_obstacle_squared(
-    cells: np.ndarray,
-    table_cells: np.ndarray,
-    tile_columns: int,
-    lattice: np.ndarray,
-    laser_pose: np.ndarray,
-    cos: float,
-    sin: float,
-    hits: np.ndarray,
-    directions: np.ndarray,
-    beam: int,
-    kernel: int,
-    occupied_above: int,
-) -> float:
-    """Squared distance from ``beam``'s endpoint to the nearest obstacle of its window that the
-    beam reaches through a not-occupied cell (inf if none); inlined into both scores."""
-    origin_x, origin_y, resolution = lattice[0], lattice[1], lattice[2]
-    width, height = int(lattice[3]), int(lattice[4])
-    free_back = FREE_STEP_CELLS * resolution
-    hit_scale = resolution / HIT_OFFSET_SCALE
-    hx = laser_pose[0] + cos * hits[beam, 0] - sin * hits[beam, 1]
-    hy = laser_pose[1] + sin * hits[beam, 0] + cos * hits[beam, 1]
-    dx = cos * directions[beam, 0] - sin * directions[beam, 1]
-    dy = sin * directions[beam, 0] + cos * directions[beam, 1]
-    hit_column = math.floor((hx - origin_x) / resolution)
-    hit_row = math.floor((hy - origin_y) / resolution)
-    free_column = math.floor((hx - free_back * dx - origin_x) / resolution) - hit_column
-    free_row = math.floor((hy - free_back * dy - origin_y) / resolution) - hit_row
-    best = math.inf
-    for row in range(max(hit_row - kernel, 0), min(hit_row + kernel + 1, height)):
-        for column in range(max(hit_column - kernel, 0), min(hit_column + kernel + 1, width)):
-            cell = cell_start(table_cells, tile_columns, row, column)
-            if cells[cell + LOG_ODDS] <= occupied_above:
-                continue
-            before_row, before_column = row + free_row, column + free_column
-            if (
-                0 <= before_row < height
-                and 0 <= before_column < width
-                and cells[
-                    cell_start(table_cells, tile_columns, before_row, before_column) + LOG_ODDS
-                ]
-                > occupied_above
-            ):
-                continue
-            # Distance to the cell's mean hit position, or its centre if it has none.
-            cx = origin_x + (column + 0.5) * resolution - hx
-            cy = origin_y + (row + 0.5) * resolution - hy
-            if cells[cell + HIT_COUNT] > 0:
-                cx += cells[cell + HIT_X] * hit_scale
-                cy += cells[cell + HIT_Y] * hit_scale
-            best = min(best, cx * cx + cy * cy)
-    return best
+            return -math.inf, 0.0, 0
+    return score, log_likelihood, found_count

@@ -13,7 +13,7 @@ import math
 import numpy as np
 from numba import njit
 
-from davinci.slam.likelihood_field import likelihood_field_score, match_score
+from davinci.slam.likelihood_field import likelihood_field_score
 
 
 @njit(cache=True)
@@ -26,11 +26,11 @@ def _laser_pose(pose: np.ndarray, offset: np.ndarray, out: np.ndarray) -> np.nda
 
 
 @njit(cache=True)
-def _match_score(
-    table, tiles, lattice, pose, laser_offset, hits, directions, params, laser, to_beat
+def _score(
+    table, tiles, lattice, pose, laser_offset, hits, directions, params, laser, to_beat=-math.inf
 ):
-    kernel, occupied_above, sigma = params[0], params[1], params[2]
-    return match_score(
+    kernel, occupied_above, sigma, likelihood_sigma, null_ll = params
+    return likelihood_field_score(
         table,
         tiles,
         lattice,
@@ -40,6 +40,8 @@ def _match_score(
         int(kernel),
         int(occupied_above),
         sigma,
+        likelihood_sigma,
+        null_ll,
         to_beat,
     )
 
@@ -51,9 +53,9 @@ def hill_climb(
     """Best pose found from ``start`` and its match score (Grisetti's ScanMatcher::optimize)."""
     laser = np.empty(3)
     current = start.copy()
-    current_score = _match_score(
-        table, tiles, lattice, current, laser_offset, hits, directions, params, laser, -math.inf
-    )
+    current_score = _score(
+        table, tiles, lattice, current, laser_offset, hits, directions, params, laser
+    )[0]
     linear, angular = steps[0], steps[1]
     best_score = -1.0
     refinement = 0
@@ -74,7 +76,7 @@ def hill_climb(
             candidate[:] = current
             axis, sign = move // 2, 1.0 if move % 2 == 0 else -1.0
             candidate[axis] += sign * (angular if axis == 2 else linear)
-            score = _match_score(
+            score = _score(
                 table,
                 tiles,
                 lattice,
@@ -85,7 +87,7 @@ def hill_climb(
                 params,
                 laser,
                 current_score,  # a candidate that cannot beat it is given up part-way
-            )
+            )[0]
             if score > current_score:
                 current_score = score
                 best_candidate[:] = candidate
@@ -122,21 +124,18 @@ def match_particles(
 @njit(cache=True, nogil=True)
 def weigh_particles(tables, tiles, lattice, poses, laser_offset, hits, directions, params):
     """Log-likelihood of the scan for every particle at its pose, without matching."""
-    kernel, occupied_above, sigma, likelihood_sigma, null_ll = params
     log_likelihoods = np.empty(poses.shape[0])
     laser = np.empty(3)
     for particle in range(poses.shape[0]):
-        log_likelihoods[particle] = likelihood_field_score(
+        log_likelihoods[particle] = _score(
             tables[particle],
             tiles,
             lattice,
-            _laser_pose(poses[particle], laser_offset, laser),
+            poses[particle],
+            laser_offset,
             hits,
             directions,
-            int(kernel),
-            int(occupied_above),
-            sigma,
-            likelihood_sigma,
-            null_ll,
+            params,
+            laser,
         )[1]
     return log_likelihoods
