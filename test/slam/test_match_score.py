@@ -1,7 +1,7 @@
 """The scan matcher's score gives up only on candidates that cannot win: same climb to the bit.
 
-Checked on a map that SLAM built from the first Intel scans, against the measurement model's
-full score and against a hill climb written out here that scores every candidate in full.
+Checked on a map that SLAM built from the first Intel scans, against the score with every beam
+scored and against a hill climb written out here that scores every candidate in full.
 """
 
 import math
@@ -13,7 +13,7 @@ from testpaths import INTEL_LOG
 from davinci.io import open_scan_stream
 from davinci.slam.config import SlamConfig
 from davinci.slam.island import Island, IslandFilter
-from davinci.slam.likelihood_field import likelihood_field_score, match_score, usable_beams
+from davinci.slam.likelihood_field import likelihood_field_score, usable_beams
 from davinci.slam.raycast import laser_poses_of
 from davinci.slam.scan_matcher import hill_climb
 
@@ -41,21 +41,31 @@ def intel():
     return island.maps.tables[0], island.maps.tiles, lattice, laser_pose, hits, directions
 
 
-def full_score(intel, pose):
+def given_up_score(intel, pose, to_beat):
+    """The match score at ``pose`` if it may beat ``to_beat``, else -inf."""
     table, tiles, lattice, _, hits, directions = intel
     return likelihood_field_score(
-        table, tiles, lattice, pose, hits, directions, KERNEL, OCCUPIED_ABOVE, SIGMA, 0.075, -0.5
+        table,
+        tiles,
+        lattice,
+        pose,
+        hits,
+        directions,
+        KERNEL,
+        OCCUPIED_ABOVE,
+        SIGMA,
+        0.075,
+        -0.5,
+        to_beat,
     )[0]
 
 
-def given_up_score(intel, pose, to_beat):
-    table, tiles, lattice, _, hits, directions = intel
-    return match_score(
-        table, tiles, lattice, pose, hits, directions, KERNEL, OCCUPIED_ABOVE, SIGMA, to_beat
-    )
+def full_score(intel, pose):
+    """The match score at ``pose`` with every beam scored (nothing to beat)."""
+    return given_up_score(intel, pose, -math.inf)
 
 
-def test_the_match_score_is_the_likelihood_fields_score_to_the_bit(intel):
+def test_a_score_that_beats_the_bar_is_the_full_score_to_the_bit(intel):
     rng = np.random.default_rng(0)
     _, _, lattice, pose, hits, _ = intel
     width, height = lattice[2] * lattice[3], lattice[2] * lattice[4]
@@ -72,7 +82,8 @@ def test_the_match_score_is_the_likelihood_fields_score_to_the_bit(intel):
     assert full_score(intel, pose) > 0.5 * len(hits)  # the scan is in the map at this pose
     assert min(scores) == 0.0  # and some see nothing of it
     for p, score in zip([*near, *anywhere], scores, strict=True):
-        assert given_up_score(intel, p, -math.inf) == score
+        assert given_up_score(intel, p, score - 1e-9) == score
+        assert given_up_score(intel, p, score - 1.0) == score
 
 
 def test_a_score_is_given_up_only_when_it_cannot_beat_the_bar(intel):
@@ -88,8 +99,6 @@ def test_a_score_is_given_up_only_when_it_cannot_beat_the_bar(intel):
                 assert score <= to_beat
             else:
                 assert result == score
-        # Just below its own score: it would win, so it is never given up.
-        assert given_up_score(intel, p, score - 1e-9) == score
     assert given_up > 300  # the bars above the score do make it give up
 
 
