@@ -50,7 +50,11 @@ def _score(
 def hill_climb(
     table, tiles, lattice, start, laser_offset, hits, directions, params, steps, refinements
 ):
-    """Best pose found from ``start`` and its match score (Grisetti's ScanMatcher::optimize)."""
+    """Best pose found from ``start`` and its match score (Grisetti's ScanMatcher::optimize).
+
+    A candidate is scored against the best score so far, and given up as soon as it cannot beat
+    it: the same climb to the bit as scoring every candidate in full (test_match_score).
+    """
     laser = np.empty(3)
     current = start.copy()
     current_score = _score(
