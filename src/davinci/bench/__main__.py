@@ -13,6 +13,7 @@ from pathlib import Path
 
 BENCHMARKS = [
     "davinci.bench.slam",
+    "davinci.bench.scan_matching",
     "davinci.bench.http",
     "davinci.bench.hadoop",
     "davinci.bench.localization",
