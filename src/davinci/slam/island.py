@@ -10,7 +10,7 @@ from __future__ import annotations
 import itertools
 import os
 from collections.abc import Callable
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import ThreadPoolExecutor, wait
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -21,10 +21,10 @@ from davinci.slam.correlation import map_correlation
 from davinci.slam.grid import TILE, GridGeometry, to_fixed_log_odds
 from davinci.slam.likelihood_field import usable_beams
 from davinci.slam.motion import odometry_deltas, sample_motion_model_odometry, wrap_angle
-from davinci.slam.occupancy import integrate_scans
+from davinci.slam.occupancy import ScanUpdate, integrate_scans_with, tiles_a_beam_crosses
 from davinci.slam.odometry_calibration import OdometryCalibration, particle_increments
 from davinci.slam.paths import ParticlePaths
-from davinci.slam.raycast import beam_endpoints, beam_returns, laser_poses_of, ray_buffer
+from davinci.slam.raycast import laser_poses_of, ray_buffer, scan_extent
 from davinci.slam.resampling import (
     copy_plan,
     effective_sample_size,
@@ -98,8 +98,8 @@ class IslandFilter:
         rng: np.random.Generator,
         threads: int = 1,
     ) -> None:
-        """``threads`` share the scan matching and weighing of the particles (numba kernels that
-        release the GIL); the result does not depend on how many there are."""
+        """``threads`` share the scan matching, weighing and map updates of the particles (numba
+        kernels that release the GIL); the result does not depend on how many there are."""
         if threads < 1:
             raise ValueError(f"threads must be >= 1, got {threads}")
         self.threads = threads
@@ -109,6 +109,9 @@ class IslandFilter:
         self.laser_offset = np.asarray(laser_offset, dtype=np.float64)
         self.rng = rng
         self.cells = ray_buffer(config.range_cap, config.resolution)
+        self.beam_tiles = tiles_a_beam_crosses(
+            max(config.range_cap, config.no_return_range), config.resolution
+        )
         self.hit = to_fixed_log_odds(config.log_odds_hit)
         self.miss = to_fixed_log_odds(config.log_odds_miss)
         self.limit = to_fixed_log_odds(config.log_odds_limit)
@@ -188,7 +191,7 @@ class IslandFilter:
             island.geometry = GridGeometry.centred(x, y, config.resolution, width, height)
         else:
             seed = GridGeometry(*island.poses[0, :2], config.resolution, 1, 1)
-            island.geometry = seed.grown_to_cover(self._mapped_points(*self._traced_beams(scan)))
+            island.geometry = seed.grown_to_cover(self._scan_extent(self._scan_update(scan))[2])
         island.maps = ParticleMaps.empty(len(island), island.geometry)
 
     def _propose_and_weigh(self, scan: Scan) -> np.ndarray:
@@ -220,28 +223,32 @@ class IslandFilter:
         island.poses[accepted] = matched[accepted]
         island.poses[:, 2] = wrap_angle(island.poses[:, 2])
 
+    def _parts(self) -> list[slice]:
+        """The particles in ``threads`` contiguous slices (fewer if there are fewer particles)."""
+        bounds = np.linspace(0, len(self.island), self.threads + 1).astype(int)
+        return [slice(start, stop) for start, stop in itertools.pairwise(bounds) if stop > start]
+
+    def _on_threads(self, run: Callable, *arguments: list) -> list:
+        """``run(part, *the part's arguments)`` for each of the parts, one a thread (the first
+        on this one, which would only wait otherwise); their outputs in the parts' order."""
+        jobs = list(zip(self._parts(), *arguments, strict=True))
+        others = [_thread_pool(self.threads - 1).submit(run, *job) for job in jobs[1:]]
+        try:
+            first = run(*jobs[0])
+        finally:
+            wait(others)  # none may still be writing when this returns, or raises
+        return [first] + [other.result() for other in others]
+
     def _over_particles(self, kernel: Callable, *arguments: object):
         """``kernel(tables, tiles, lattice, poses, laser_offset, *arguments)`` for all particles,
         in ``threads`` runs over contiguous slices of them, with the outputs joined."""
         island = self.island
         tables, tiles, lattice = island.maps.tables, island.maps.tiles, self._lattice()
-        if self.threads == 1:
-            return kernel(tables, tiles, lattice, island.poses, self.laser_offset, *arguments)
-        bounds = np.linspace(0, len(island), self.threads + 1).astype(int)
-        runs = [
-            _thread_pool(self.threads).submit(
-                kernel,
-                tables[start:stop],
-                tiles,
-                lattice,
-                island.poses[start:stop],
-                self.laser_offset,
-                *arguments,
+        outputs = self._on_threads(
+            lambda part: kernel(
+                tables[part], tiles, lattice, island.poses[part], self.laser_offset, *arguments
             )
-            for start, stop in itertools.pairwise(bounds)
-            if stop > start
-        ]
-        outputs = [run.result() for run in runs]
+        )
         if isinstance(outputs[0], tuple):
             return tuple(np.concatenate(parts) for parts in zip(*outputs, strict=True))
         return np.concatenate(outputs)
@@ -273,40 +280,9 @@ class IslandFilter:
         )
         return np.log(np.maximum(rho, CORRELATION_FLOOR))
 
-    def _traced_beams(self, scan: Scan) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(laser poses (K, 3), where each particle's beams end as the map update traces them
-        (K, n, 2), which beams end in a hit (n,)): a return within the cap is traced to it, any
-        other beam to the no-return range."""
-        laser_poses = laser_poses_of(self.island.poses, self.laser_offset)
-        returns = beam_returns(scan.ranges, self.max_range, self.config.range_cap)
-        lengths = np.where(returns, scan.ranges, self.config.no_return_range)
-        ends = beam_endpoints(laser_poses, lengths, scan.angles).reshape(len(laser_poses), -1, 2)
-        return laser_poses, ends, returns
-
-    @staticmethod
-    def _mapped_points(laser_poses: np.ndarray, ends: np.ndarray, returns: np.ndarray):
-        """The laser positions and hits the grid must cover (clearing beyond it is clipped)."""
-        return np.concatenate([ends[:, returns].reshape(-1, 2), laser_poses[:, :2]])
-
-    def update_maps(self, scan: Scan) -> None:
-        """Integrate ``scan`` into every particle's map at its current pose (Table 9.1), growing
-        the grid first if the scan reaches beyond it."""
-        island, config = self.island, self.config
-        laser_poses, ends, returns = self._traced_beams(scan)
-        if config.size is None:
-            endpoints = self._mapped_points(laser_poses, ends, returns)
-            if not island.geometry.covers(endpoints):
-                grown = island.geometry.grown_to_cover(endpoints)
-                island.maps.regrown(island.geometry, grown)
-                island.geometry = grown
-        island.maps.reserve(self._tiles_in_reach(laser_poses, ends))
-        integrate_scans(
-            island.maps.tables,
-            island.maps.tiles,
-            island.maps.references,
-            island.maps.pool,
-            self._lattice(),
-            laser_poses,
+    def _scan_update(self, scan: Scan) -> ScanUpdate:
+        config = self.config
+        return ScanUpdate(
             scan.ranges,
             scan.angles,
             self.max_range,
@@ -316,19 +292,44 @@ class IslandFilter:
             self.hit,
             self.miss,
             self.limit,
-            self.cells,
         )
 
-    def _tiles_in_reach(self, laser_poses: np.ndarray, ends: np.ndarray) -> int:
+    def _scan_extent(self, update: ScanUpdate) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(laser poses (K, 3), the box each one's traced beams span (K, 4), the two corners
+        (2, 2) of the box round the laser positions and hits, which the grid must cover:
+        clearing beyond it is clipped); raycast.scan_extent."""
+        laser_poses = laser_poses_of(self.island.poses, self.laser_offset)
+        boxes, mapped = scan_extent(laser_poses, *update.beams)
+        return laser_poses, boxes, mapped.reshape(2, 2)
+
+    def update_maps(self, scan: Scan) -> None:
+        """Integrate ``scan`` into every particle's map at its current pose (Table 9.1), growing
+        the grid first if the scan reaches beyond it."""
+        island, update = self.island, self._scan_update(scan)
+        laser_poses, boxes, mapped = self._scan_extent(update)
+        if self.config.size is None and not island.geometry.covers(mapped):
+            grown = island.geometry.grown_to_cover(mapped)
+            island.maps.regrown(island.geometry, grown)
+            island.geometry = grown
+        maps, lattice, parts = island.maps, self._lattice(), self._parts()
+        writers = maps.writers(len(parts), self._tiles_in_reach(boxes), self.beam_tiles)
+        self._on_threads(
+            lambda part, writer: integrate_scans_with(
+                maps, writer, part, lattice, laser_poses, update
+            ),
+            writers,
+        )
+        maps.settle(writers)
+
+    def _tiles_in_reach(self, boxes: np.ndarray) -> int:
         """Bound on the tiles the particles' map updates can write: for each particle, those in
-        the box around its traced beams ``ends`` (K, n, 2), one tile wider in case a beam's
-        floating-point end falls into the next cell."""
+        the box round its laser and traced beams (``boxes`` (K, 4), min x, min y, max x, max
+        y), one tile wider for good measure."""
         geometry = self.island.geometry
-        points = np.concatenate([ends, laser_poses[:, None, :2]], axis=1)
-        tiles = geometry.cells_of(points.reshape(-1, 2)).reshape(points.shape) // TILE
+        tiles = geometry.cells_of(boxes.reshape(-1, 2)).reshape(-1, 2, 2) // TILE
         rows, columns = table_shape(geometry)
-        low = np.maximum(tiles.min(axis=1) - 1, 0)
-        high = np.minimum(tiles.max(axis=1) + 1, [columns - 1, rows - 1])
+        low = np.maximum(tiles[:, 0] - 1, 0)
+        high = np.minimum(tiles[:, 1] + 1, [columns - 1, rows - 1])
         return int(np.prod(np.maximum(high - low + 1, 0), axis=1).sum())
 
     def _resample_if_degenerate(self) -> None:

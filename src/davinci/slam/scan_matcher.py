@@ -26,7 +26,9 @@ def _laser_pose(pose: np.ndarray, offset: np.ndarray, out: np.ndarray) -> np.nda
 
 
 @njit(cache=True)
-def _score(table, tiles, lattice, pose, laser_offset, hits, directions, params, laser):
+def _score(
+    table, tiles, lattice, pose, laser_offset, hits, directions, params, laser, to_beat=-math.inf
+):
     kernel, occupied_above, sigma, likelihood_sigma, null_ll = params
     return likelihood_field_score(
         table,
@@ -40,6 +42,7 @@ def _score(table, tiles, lattice, pose, laser_offset, hits, directions, params, 
         sigma,
         likelihood_sigma,
         null_ll,
+        to_beat,
     )
 
 
@@ -47,7 +50,11 @@ def _score(table, tiles, lattice, pose, laser_offset, hits, directions, params, 
 def hill_climb(
     table, tiles, lattice, start, laser_offset, hits, directions, params, steps, refinements
 ):
-    """Best pose found from ``start`` and its match score (Grisetti's ScanMatcher::optimize)."""
+    """Best pose found from ``start`` and its match score (Grisetti's ScanMatcher::optimize).
+
+    A candidate is scored against the best score so far, and given up as soon as it cannot beat
+    it: the same climb to the bit as scoring every candidate in full (test_match_score).
+    """
     laser = np.empty(3)
     current = start.copy()
     current_score = _score(
@@ -83,6 +90,7 @@ def hill_climb(
                 directions,
                 params,
                 laser,
+                current_score,  # a candidate that cannot beat it is given up part-way
             )[0]
             if score > current_score:
                 current_score = score
