@@ -3,6 +3,8 @@
 import numpy as np
 import pytest
 
+from davinci.slam.config import SlamConfig
+from davinci.slam.island import Island, IslandFilter
 from davinci.slam.motion_noise import BOUND, MotionNoiseFit, regressors
 
 CONFIGURED = (0.01, 0.0025, 0.0025, 0.01)
@@ -59,3 +61,16 @@ def test_the_state_round_trips_through_an_array():
     np.testing.assert_array_equal(restored.factors, fit.factors)
     with pytest.raises(ValueError, match="12 values"):
         MotionNoiseFit.from_array(np.zeros(4))
+
+
+def test_the_filter_samples_with_the_fitted_alphas_only_when_asked():
+    island = Island.starting_at(np.zeros(3), 4)
+    fit = MotionNoiseFit.unfitted()
+    drive(fit, 2000, tuple(0.5 * a for a in CONFIGURED), np.random.default_rng(4))
+    island.calibration.noise = fit
+    fitted = fit.alphas(CONFIGURED)
+    for asked, expected in ((True, fitted), (False, CONFIGURED)):
+        config = SlamConfig(alphas=CONFIGURED, fit_motion_noise=asked)
+        island_filter = IslandFilter(island, config, 30.0, np.zeros(3), np.random.default_rng(0))
+        assert island_filter.motion_alphas == pytest.approx(expected)
+    assert fitted != pytest.approx(CONFIGURED)
