@@ -40,8 +40,11 @@ def test_two_robots_one_map_then_a_refinement_with_its_lineage(gateway, scout_ba
         answer = api(gateway, "POST", f"/bags?robot={robot}", body=bag.read_bytes())
         assert answer.status in (200, 201), answer.body
         bag_ids[robot] = answer.json()["bag"]["bag_id"]
-    _build(gateway, "scouts", {"robots": ["scout1", "scout2"]})
-    _build(gateway, "scouts", {"robots": ["scout2"], "base_map": "scouts@1"})
+    # 30 particles, the default the team figures are measured at: with the server's 5 particles
+    # at 0.1 m, a 120-scan batch is sometimes refused as unplaceable (seeds 0-2 x 5, 10, 30
+    # particles: 1 of 9 refused at 0.1 m, none at 0.05 m), and the lineage is what is tested here.
+    _build(gateway, "scouts", {"robots": ["scout1", "scout2"], "particles": 30})
+    _build(gateway, "scouts", {"robots": ["scout2"], "base_map": "scouts@1", "particles": 30})
     versions = api(gateway, "GET", "/maps?name=scouts").json()["maps"]
     assert [v["version"] for v in versions] == [1, 2]
     assert versions[0]["robots"] == ["scout1", "scout2"] and versions[0]["base_map"] == ""
