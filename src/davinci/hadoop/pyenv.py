@@ -30,8 +30,17 @@ import davinci
 LINK_NAME = "pyenv"
 TASK_PYTHON = "python3"
 """The interpreter a task runs: the node's own, found on the NodeManager's PATH."""
-TASK_MODULES = ("davinci.hadoop.fastslam_job", "davinci.io.bag", "davinci.io.carmen")
-"""What a map or reduce task imports, lazily imported readers included."""
+TASK_MODULES = (
+    "davinci.hadoop.fastslam_job",
+    "davinci.io.bag",
+    "davinci.io.carmen",
+    "davinci.registration",
+    "davinci.team.continuation",
+    "davinci.team.fusion",
+)
+"""What a map or reduce task imports, lazily imported modules included: the readers, and the team
+tasks' registration, continuation and fusion (GTSAM, scipy.ndimage), which davinci.team.mapreduce
+imports where they are used so that a single-robot run does not load them."""
 SKIPPED_PARTS = {"__pycache__", "tests"}
 
 _IMPORTED = """
