@@ -509,7 +509,7 @@ def bench_section(results: Sequence[Result]) -> str:
         f"`python -m davinci.bench.suite` (issue 13), seeds {', '.join(map(str, seeds))}: for each "
         f"case and seed, `davinci map LOG --particles {PARTICLES} --resolution {RESOLUTION} --seed "
         f"S` (default config, every scan), then `gmapping_carmen LOG OUT {PARTICLES} {RESOLUTION} "
-        "S`, one after the other in this run; ATE after the best rigid alignment against the "
+        f"S`, {_gmapping_provenance(results)}; ATE after the best rigid alignment against the "
         "ground truth; relations (Kümmerle) rule-made from the ground truth (scan pairs 3 s "
         "apart, every 5th scan, and every 10th return after 60 s or more within 2 m), "
         "intel.relations for Intel; wall and CPU seconds of each process tree; peak total PSS. "
@@ -518,6 +518,20 @@ def bench_section(results: Sequence[Result]) -> str:
         "with the three paths (project red, GMapping blue, truth green): "
         f"`out/suite/CASE-sSEED.png`.\n\n{cases}\n\nFaults of every case: {FAULTS_TEXT}\n\n"
         f"{summary_table(results)}\n\n{_cost(results)}\n\nEvery run:\n\n{runs_table(results)}"
+    )
+
+
+def _gmapping_provenance(results: Sequence[Result]) -> str:
+    """Whether GMapping ran beside the project or its results came from the cache: cached
+    results were timed in an earlier run, at another load, so their time ratios are not
+    same-run figures."""
+    cached = sum(r.gmapping is not None and r.gmapping.cached for r in results)
+    if not cached:
+        return "one after the other in this run"
+    return (
+        f"one after the other, but {cached} of the {len(results)} GMapping results come from the "
+        "suite's cache (an earlier run at another load: the wall and CPU ratios of those runs "
+        "are not same-run figures)"
     )
 
 
