@@ -20,7 +20,7 @@ from davinci.io import open_scan_stream
 from davinci.slam.config import SlamConfig
 from davinci.slam.island import Island, IslandFilter
 from davinci.slam.likelihood_field import usable_beams
-from davinci.slam.motion import odometry_deltas, sample_motion_model_odometry
+from davinci.slam.motion import odometry_deltas
 from davinci.slam.scan_matcher import match_particles, weigh_particles
 from davinci.slam.tiles import HIGH_WATER
 
@@ -45,10 +45,7 @@ def kept_states(particles: int = PARTICLES, states_at: tuple[int, ...] = STATES_
             scan = scans[index + 1]
             # The start poses as the next process() would draw them (on a copy of its rng).
             odometry = odometry_deltas(island.last_odom, scan.odom_pose)
-            applied = island.calibration.corrected(odometry) if mapper.calibrating else odometry
-            starts = sample_motion_model_odometry(
-                applied, island.poses, config.alphas, copy.deepcopy(mapper.rng)
-            )
+            _, starts = mapper.sample_motion(odometry, copy.deepcopy(mapper.rng))
             hits, directions = usable_beams(
                 scan.ranges, scan.angles, scans.max_range, config.range_cap, config.beam_skip
             )

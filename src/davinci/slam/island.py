@@ -135,11 +135,8 @@ class IslandFilter:
             self.start_maps(scan)
         else:
             odometry = odometry_deltas(island.last_odom, scan.odom_pose)
-            applied = island.calibration.corrected(odometry) if self.calibrating else odometry
             before = island.poses
-            island.poses = sample_motion_model_odometry(
-                applied, island.poses, self.motion_alphas, self.rng
-            )
+            applied, island.poses = self.sample_motion(odometry, self.rng)
             sampled = island.poses.copy()
             log_likelihoods = self._propose_and_weigh(scan)
             island.log_weights += log_likelihoods
@@ -157,6 +154,15 @@ class IslandFilter:
         """Whether odometry is calibrated: it takes a scan matcher to tell the true motion."""
         config = self.config
         return config.odometry_calibration and config.mode == "rbpf" and config.scan_matching
+
+    def sample_motion(
+        self, odometry: tuple[float, float, float], rng: np.random.Generator
+    ) -> tuple[tuple[float, float, float], np.ndarray]:
+        """(the odometry deltas as the motion model applies them, calibrated if the island
+        calibrates; the particles' poses drawn from it, Table 5.6)."""
+        island = self.island
+        applied = island.calibration.corrected(odometry) if self.calibrating else odometry
+        return applied, sample_motion_model_odometry(applied, island.poses, self.motion_alphas, rng)
 
     @property
     def motion_alphas(self) -> tuple[float, float, float, float]:
