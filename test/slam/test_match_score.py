@@ -13,7 +13,7 @@ from testpaths import INTEL_LOG
 from davinci.io import open_scan_stream
 from davinci.slam.config import SlamConfig
 from davinci.slam.island import Island, IslandFilter
-from davinci.slam.likelihood_field import likelihood_field_score, usable_beams
+from davinci.slam.likelihood_field import likelihood_field_score, match_score, usable_beams
 from davinci.slam.raycast import laser_poses_of
 from davinci.slam.scan_matcher import hill_climb
 
@@ -41,10 +41,13 @@ def intel():
     return island.maps.tables[0], island.maps.tiles, lattice, laser_pose, hits, directions
 
 
-def given_up_score(intel, pose, to_beat):
-    """The match score at ``pose`` if it may beat ``to_beat``, else -inf."""
+def given_up_score(intel, pose, to_beat, order=None):
+    """The match score at ``pose`` if it may beat ``to_beat`` (beams scored in ``order``, by
+    default in turn), else -inf."""
     table, tiles, lattice, _, hits, directions = intel
-    return likelihood_field_score(
+    order = np.arange(len(hits)) if order is None else order
+    terms = np.empty(len(hits))
+    return match_score(
         table,
         tiles,
         lattice,
@@ -54,15 +57,17 @@ def given_up_score(intel, pose, to_beat):
         KERNEL,
         OCCUPIED_ABOVE,
         SIGMA,
-        0.075,
-        -0.5,
         to_beat,
-    )[0]
+        order,
+        terms,
+    )
 
 
 def full_score(intel, pose):
-    """The match score at ``pose`` with every beam scored (nothing to beat)."""
-    return given_up_score(intel, pose, -math.inf)
+    """The match score at ``pose`` with every beam scored: the likelihood field's."""
+    table, tiles, lattice, _, hits, directions = intel
+    args = (table, tiles, lattice, pose, hits, directions, KERNEL, OCCUPIED_ABOVE, SIGMA)
+    return likelihood_field_score(*args, 0.075, -0.5)[0]
 
 
 def test_a_score_that_beats_the_bar_is_the_full_score_to_the_bit(intel):
@@ -81,19 +86,23 @@ def test_a_score_that_beats_the_bar_is_the_full_score_to_the_bit(intel):
     scores = [full_score(intel, p) for p in [*near, *anywhere]]
     assert full_score(intel, pose) > 0.5 * len(hits)  # the scan is in the map at this pose
     assert min(scores) == 0.0  # and some see nothing of it
+    shuffled = rng.permutation(len(hits))
     for p, score in zip([*near, *anywhere], scores, strict=True):
+        assert given_up_score(intel, p, -math.inf) == score
         assert given_up_score(intel, p, score - 1e-9) == score
-        assert given_up_score(intel, p, score - 1.0) == score
+        assert given_up_score(intel, p, score - 1.0, shuffled) == score
 
 
 def test_a_score_is_given_up_only_when_it_cannot_beat_the_bar(intel):
     rng = np.random.default_rng(1)
     pose = intel[3]
     given_up = 0
+    beams = len(intel[4])
     for p in pose + rng.normal(0.0, [0.05, 0.05, 0.03], (300, 3)):
         score = full_score(intel, p)
+        order = rng.permutation(beams) if rng.uniform() < 0.5 else np.arange(beams)
         for to_beat in (score - 1e-9, score, score + 1e-9, score + 5.0, rng.uniform(0, 200)):
-            result = given_up_score(intel, p, to_beat)
+            result = given_up_score(intel, p, to_beat, order)
             if result == -math.inf:
                 given_up += 1
                 assert score <= to_beat

@@ -26,7 +26,7 @@ from davinci.slam.tiles import cell_start
 FREE_STEP_CELLS = math.sqrt(2.0)
 """How far before the endpoint (in cells) the "beam came through free space" cell is looked at."""
 GIVE_UP_SLACK = 1e-9
-"""Per beam: how far below ``to_beat`` a score's bound must be before likelihood_field_score gives
+"""Per beam: how far below ``to_beat`` a score's bound must be before match_score gives
 up, so that floating-point rounding can never make it give up a score that would have won."""
 
 
@@ -43,6 +43,76 @@ def usable_beams(
     return directions * ranges[keep, None], directions
 
 
+@njit(cache=True, inline="always")
+def _scan_frame(lattice: np.ndarray, laser_pose: np.ndarray) -> tuple:
+    """(laser x, y, cos, sin of its heading, grid origin x, y, resolution, width, height, the
+    free-space step back and the hit offsets' scale in metres) for _nearest_obstacle_sq."""
+    resolution = lattice[2]
+    return (
+        laser_pose[0],
+        laser_pose[1],
+        math.cos(laser_pose[2]),
+        math.sin(laser_pose[2]),
+        lattice[0],
+        lattice[1],
+        resolution,
+        int(lattice[3]),
+        int(lattice[4]),
+        FREE_STEP_CELLS * resolution,
+        resolution / HIT_OFFSET_SCALE,
+    )
+
+
+@njit(cache=True, inline="always")
+def _nearest_obstacle_sq(
+    cells: np.ndarray,
+    table_cells: np.ndarray,
+    tile_columns: int,
+    frame: tuple,
+    hits: np.ndarray,
+    directions: np.ndarray,
+    beam: int,
+    kernel: int,
+    occupied_above: int,
+) -> float:
+    """Squared distance from ``beam``'s endpoint to the nearest obstacle it hits in the window
+    round it, inf if none (the flat map views and the _scan_frame of likelihood_field_score).
+
+    Inlined (numba IR); the frame comes as scalars, read once per scan, not once per beam.
+    """
+    x, y, cos, sin, origin_x, origin_y, resolution, width, height, free_back, hit_scale = frame
+    hx = x + cos * hits[beam, 0] - sin * hits[beam, 1]
+    hy = y + sin * hits[beam, 0] + cos * hits[beam, 1]
+    dx = cos * directions[beam, 0] - sin * directions[beam, 1]
+    dy = sin * directions[beam, 0] + cos * directions[beam, 1]
+    hit_column = math.floor((hx - origin_x) / resolution)
+    hit_row = math.floor((hy - origin_y) / resolution)
+    free_column = math.floor((hx - free_back * dx - origin_x) / resolution) - hit_column
+    free_row = math.floor((hy - free_back * dy - origin_y) / resolution) - hit_row
+    best = math.inf
+    for row in range(max(hit_row - kernel, 0), min(hit_row + kernel + 1, height)):
+        for column in range(max(hit_column - kernel, 0), min(hit_column + kernel + 1, width)):
+            cell = cell_start(table_cells, tile_columns, row, column)
+            if cells[cell + LOG_ODDS] <= occupied_above:
+                continue
+            before_row, before_column = row + free_row, column + free_column
+            if (
+                0 <= before_row < height
+                and 0 <= before_column < width
+                and cells[cell_start(table_cells, tile_columns, before_row, before_column) + LOG_ODDS]
+                > occupied_above
+            ):
+                continue
+            # Distance to the cell's mean hit position, or its centre if it has none.
+            cx = origin_x + (column + 0.5) * resolution - hx
+            cy = origin_y + (row + 0.5) * resolution - hy
+            if cells[cell + HIT_COUNT] > 0:
+                cx += cells[cell + HIT_X] * hit_scale
+                cy += cells[cell + HIT_Y] * hit_scale
+            best = min(best, cx * cx + cy * cy)
+    return best
+
+
 @njit(cache=True)
 def likelihood_field_score(
     table: np.ndarray,
@@ -56,65 +126,85 @@ def likelihood_field_score(
     sigma: float,
     likelihood_sigma: float,
     null_log_likelihood: float,
-    to_beat: float = -math.inf,
 ) -> tuple[float, float, int]:
     """(match score, log-likelihood, beams with an obstacle found) of a scan at ``laser_pose``
-    on one particle's map (tile ``table``; ``lattice`` = origin x, y, resolution, width, height).
-
-    A hill climb only needs a candidate's score if it beats the best so far: each beam adds at
-    most 1 to it, so once the score so far plus the beams left cannot exceed ``to_beat`` the
-    scan is given up (match score -inf, the other two not computed).
-    """
-    origin_x, origin_y, resolution = lattice[0], lattice[1], lattice[2]
-    width, height = int(lattice[3]), int(lattice[4])
-    cos, sin = math.cos(laser_pose[2]), math.sin(laser_pose[2])
-    free_back = FREE_STEP_CELLS * resolution
-    hit_scale = resolution / HIT_OFFSET_SCALE
+    on one particle's map (tile ``table``; ``lattice`` = origin x, y, resolution, width, height)."""
+    frame = _scan_frame(lattice, laser_pose)
     # Flat views: one index per cell instead of four (numba checks each for wraparound).
     cells, table_cells, tile_columns = tiles.reshape(-1), table.reshape(-1), table.shape[1]
-    # Rounding in the sum of up to n terms <= 1 stays far below this (about n^2 * 1.1e-16).
-    give_up_below = to_beat - hits.shape[0] * GIVE_UP_SLACK
     score = 0.0
     log_likelihood = 0.0
     found_count = 0
     for beam in range(hits.shape[0]):
-        hx = laser_pose[0] + cos * hits[beam, 0] - sin * hits[beam, 1]
-        hy = laser_pose[1] + sin * hits[beam, 0] + cos * hits[beam, 1]
-        dx = cos * directions[beam, 0] - sin * directions[beam, 1]
-        dy = sin * directions[beam, 0] + cos * directions[beam, 1]
-        hit_column = math.floor((hx - origin_x) / resolution)
-        hit_row = math.floor((hy - origin_y) / resolution)
-        free_column = math.floor((hx - free_back * dx - origin_x) / resolution) - hit_column
-        free_row = math.floor((hy - free_back * dy - origin_y) / resolution) - hit_row
-        best = math.inf
-        for row in range(max(hit_row - kernel, 0), min(hit_row + kernel + 1, height)):
-            for column in range(max(hit_column - kernel, 0), min(hit_column + kernel + 1, width)):
-                cell = cell_start(table_cells, tile_columns, row, column)
-                if cells[cell + LOG_ODDS] <= occupied_above:
-                    continue
-                before_row, before_column = row + free_row, column + free_column
-                if (
-                    0 <= before_row < height
-                    and 0 <= before_column < width
-                    and cells[
-                        cell_start(table_cells, tile_columns, before_row, before_column) + LOG_ODDS
-                    ]
-                    > occupied_above
-                ):
-                    continue
-                # Distance to the cell's mean hit position, or its centre if it has none.
-                cx = origin_x + (column + 0.5) * resolution - hx
-                cy = origin_y + (row + 0.5) * resolution - hy
-                if cells[cell + HIT_COUNT] > 0:
-                    cx += cells[cell + HIT_X] * hit_scale
-                    cy += cells[cell + HIT_Y] * hit_scale
-                best = min(best, cx * cx + cy * cy)
+        best = _nearest_obstacle_sq(
+            cells,
+            table_cells,
+            tile_columns,
+            frame,
+            hits,
+            directions,
+            beam,
+            kernel,
+            occupied_above,
+        )
         if best < math.inf:
             score += math.exp(-best / sigma)
             log_likelihood -= best / likelihood_sigma
             found_count += 1
         else:
             log_likelihood += null_log_likelihood / likelihood_sigma
-        if score + (hits.shape[0] - 1 - beam) < give_up_below:
-            return -math.inf, 0.0, 0
     return score, log_likelihood, found_count
+
+
+@njit(cache=True)
+def match_score(
+    table: np.ndarray,
+    tiles: np.ndarray,
+    lattice: np.ndarray,
+    laser_pose: np.ndarray,
+    hits: np.ndarray,
+    directions: np.ndarray,
+    kernel: int,
+    occupied_above: int,
+    sigma: float,
+    to_beat: float,
+    order: np.ndarray,
+    terms: np.ndarray,
+) -> float:
+    """likelihood_field_score's match score, or -inf as soon as it cannot exceed ``to_beat``;
+    each beam's term exp(-d^2 / sigma) (0 if no obstacle) is left in ``terms``.
+
+    A hill climb only needs a candidate's score if it beats the best so far. Each beam adds at
+    most 1, so once the terms so far plus the beams left cannot exceed ``to_beat`` the scan is
+    given up. The beams are scored in ``order``: those that scored lowest at the pose the
+    candidate is a step away from first, so that a candidate that falls behind does so sooner.
+    The terms are then summed in beam order: the score is likelihood_field_score's to the bit.
+    """
+    frame = _scan_frame(lattice, laser_pose)
+    cells, table_cells, tile_columns = tiles.reshape(-1), table.reshape(-1), table.shape[1]
+    beams = hits.shape[0]
+    # Rounding in a sum of up to n terms <= 1 stays far below this (about n^2 * 1.1e-16).
+    give_up_below = to_beat - beams * GIVE_UP_SLACK
+    so_far = 0.0
+    for index in range(beams):
+        beam = order[index]
+        best = _nearest_obstacle_sq(
+            cells,
+            table_cells,
+            tile_columns,
+            frame,
+            hits,
+            directions,
+            beam,
+            kernel,
+            occupied_above,
+        )
+        term = math.exp(-best / sigma) if best < math.inf else 0.0
+        terms[beam] = term
+        so_far += term
+        if so_far + (beams - 1 - index) < give_up_below:
+            return -math.inf
+    score = 0.0
+    for beam in range(beams):
+        score += terms[beam]
+    return score

@@ -13,7 +13,7 @@ import math
 import numpy as np
 from numba import njit
 
-from davinci.slam.likelihood_field import likelihood_field_score
+from davinci.slam.likelihood_field import likelihood_field_score, match_score
 
 
 @njit(cache=True)
@@ -26,24 +26,39 @@ def _laser_pose(pose: np.ndarray, offset: np.ndarray, out: np.ndarray) -> np.nda
 
 
 @njit(cache=True)
-def _score(
-    table, tiles, lattice, pose, laser_offset, hits, directions, params, laser, to_beat=-math.inf
+def _match_score(
+    table, tiles, lattice, pose, laser_offset, hits, directions, params, laser, to_beat, order, terms
 ):
-    kernel, occupied_above, sigma, likelihood_sigma, null_ll = params
-    return likelihood_field_score(
+    return match_score(
         table,
         tiles,
         lattice,
         _laser_pose(pose, laser_offset, laser),
         hits,
         directions,
-        int(kernel),
-        int(occupied_above),
-        sigma,
-        likelihood_sigma,
-        null_ll,
+        int(params[0]),
+        int(params[1]),
+        params[2],
         to_beat,
+        order,
+        terms,
     )
+
+
+@njit(cache=True)
+def _lowest_first(terms, run, order):
+    """``order`` = the beams in runs of ``run`` neighbours, the runs by ascending sum of terms."""
+    beams = terms.shape[0]
+    runs = (beams + run - 1) // run
+    sums = np.zeros(runs)
+    for beam in range(beams):
+        sums[beam // run] += terms[beam]
+    index = 0
+    for r in np.argsort(sums):
+        for beam in range(r * run, min((r + 1) * run, beams)):
+            order[index] = beam
+            index += 1
+    return order
 
 
 @njit(cache=True)
@@ -53,13 +68,29 @@ def hill_climb(
     """Best pose found from ``start`` and its match score (Grisetti's ScanMatcher::optimize).
 
     A candidate is scored against the best score so far, and given up as soon as it cannot beat
-    it: the same climb to the bit as scoring every candidate in full (test_match_score).
+    it, its beams scored in ascending order of their terms at the pose it is a step from: the
+    same climb to the bit as scoring every candidate in full (test_match_score).
     """
     laser = np.empty(3)
+    beams = hits.shape[0]
+    # Per-beam terms: of the current pose, of the round's best candidate, of the one scored.
+    current_terms, best_terms, terms = np.empty(beams), np.empty(beams), np.empty(beams)
     current = start.copy()
-    current_score = _score(
-        table, tiles, lattice, current, laser_offset, hits, directions, params, laser
-    )[0]
+    current_score = _match_score(
+        table,
+        tiles,
+        lattice,
+        current,
+        laser_offset,
+        hits,
+        directions,
+        params,
+        laser,
+        -math.inf,
+        np.arange(beams),
+        current_terms,
+    )
+    order = _lowest_first(current_terms, 8, np.empty(beams, np.int64))
     linear, angular = steps[0], steps[1]
     best_score = -1.0
     refinement = 0
@@ -80,7 +111,7 @@ def hill_climb(
             candidate[:] = current
             axis, sign = move // 2, 1.0 if move % 2 == 0 else -1.0
             candidate[axis] += sign * (angular if axis == 2 else linear)
-            score = _score(
+            score = _match_score(
                 table,
                 tiles,
                 lattice,
@@ -91,12 +122,18 @@ def hill_climb(
                 params,
                 laser,
                 current_score,  # a candidate that cannot beat it is given up part-way
-            )[0]
+                order,
+                terms,
+            )
             if score > current_score:
                 current_score = score
                 best_candidate[:] = candidate
+                best_terms, terms = terms, best_terms
                 taken = move
         current[:] = best_candidate
+        if taken >= 0:
+            current_terms, best_terms = best_terms, current_terms
+            order = _lowest_first(current_terms, 8, order)
         came_back = taken ^ 1 if taken >= 0 else -1
     return current, current_score
 
@@ -128,18 +165,21 @@ def match_particles(
 @njit(cache=True, nogil=True)
 def weigh_particles(tables, tiles, lattice, poses, laser_offset, hits, directions, params):
     """Log-likelihood of the scan for every particle at its pose, without matching."""
+    kernel, occupied_above, sigma, likelihood_sigma, null_ll = params
     log_likelihoods = np.empty(poses.shape[0])
     laser = np.empty(3)
     for particle in range(poses.shape[0]):
-        log_likelihoods[particle] = _score(
+        log_likelihoods[particle] = likelihood_field_score(
             tables[particle],
             tiles,
             lattice,
-            poses[particle],
-            laser_offset,
+            _laser_pose(poses[particle], laser_offset, laser),
             hits,
             directions,
-            params,
-            laser,
+            int(kernel),
+            int(occupied_above),
+            sigma,
+            likelihood_sigma,
+            null_ll,
         )[1]
     return log_likelihoods
