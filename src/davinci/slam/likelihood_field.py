@@ -99,7 +99,9 @@ def _nearest_obstacle_sq(
             if (
                 0 <= before_row < height
                 and 0 <= before_column < width
-                and cells[cell_start(table_cells, tile_columns, before_row, before_column) + LOG_ODDS]
+                and cells[
+                    cell_start(table_cells, tile_columns, before_row, before_column) + LOG_ODDS
+                ]
                 > occupied_above
             ):
                 continue

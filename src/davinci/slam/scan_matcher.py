@@ -27,7 +27,18 @@ def _laser_pose(pose: np.ndarray, offset: np.ndarray, out: np.ndarray) -> np.nda
 
 @njit(cache=True)
 def _match_score(
-    table, tiles, lattice, pose, laser_offset, hits, directions, params, laser, to_beat, order, terms
+    table,
+    tiles,
+    lattice,
+    pose,
+    laser_offset,
+    hits,
+    directions,
+    params,
+    laser,
+    to_beat,
+    order,
+    terms,
 ):
     return match_score(
         table,
@@ -61,6 +72,23 @@ def _lowest_first(terms, run, order):
     return order
 
 
+SCORED_POSES = 256
+"""Poses a climb remembers having scored (climbs make some 84 scores; beyond, it re-scores)."""
+
+
+@njit(cache=True)
+def _scored_before(pose, scored, count):
+    """Whether ``pose`` is, to the bit, one of the first ``count`` rows of ``scored``."""
+    for index in range(count):
+        if (
+            scored[index, 0] == pose[0]
+            and scored[index, 1] == pose[1]
+            and scored[index, 2] == pose[2]
+        ):
+            return True
+    return False
+
+
 @njit(cache=True)
 def hill_climb(
     table, tiles, lattice, start, laser_offset, hits, directions, params, steps, refinements
@@ -68,8 +96,11 @@ def hill_climb(
     """Best pose found from ``start`` and its match score (Grisetti's ScanMatcher::optimize).
 
     A candidate is scored against the best score so far, and given up as soon as it cannot beat
-    it, its beams scored in ascending order of their terms at the pose it is a step from: the
-    same climb to the bit as scoring every candidate in full (test_match_score).
+    it, its beams scored in ascending order of their terms at the pose it is a step from. A
+    candidate the climb has scored before (two moves across an earlier one lead back to a pose
+    of the earlier round) is not scored again: it scored at most the best of its time, and the
+    climb's best only grows. The same climb to the bit as scoring every candidate in full
+    (test_match_score).
     """
     laser = np.empty(3)
     beams = hits.shape[0]
@@ -91,6 +122,9 @@ def hill_climb(
         current_terms,
     )
     order = _lowest_first(current_terms, 8, np.empty(beams, np.int64))
+    scored = np.empty((SCORED_POSES, 3))
+    scored[0] = current
+    scored_count = 1
     linear, angular = steps[0], steps[1]
     best_score = -1.0
     refinement = 0
@@ -111,6 +145,11 @@ def hill_climb(
             candidate[:] = current
             axis, sign = move // 2, 1.0 if move % 2 == 0 else -1.0
             candidate[axis] += sign * (angular if axis == 2 else linear)
+            if _scored_before(candidate, scored, scored_count):
+                continue
+            if scored_count < SCORED_POSES:
+                scored[scored_count] = candidate
+                scored_count += 1
             score = _match_score(
                 table,
                 tiles,
