@@ -15,7 +15,7 @@ from davinci.slam.config import SlamConfig
 from davinci.slam.island import Island, IslandFilter
 from davinci.slam.likelihood_field import likelihood_field_score, match_score, usable_beams
 from davinci.slam.raycast import laser_poses_of
-from davinci.slam.scan_matcher import hill_climb
+from davinci.slam.scan_matcher import _lowest_first, hill_climb
 
 KERNEL, OCCUPIED_ABOVE, SIGMA = 1, 0, 0.005
 PARAMS = np.array([KERNEL, OCCUPIED_ABOVE, SIGMA, 0.075, -0.5])
@@ -111,9 +111,21 @@ def test_a_score_is_given_up_only_when_it_cannot_beat_the_bar(intel):
     assert given_up > 300  # the bars above the score do make it give up
 
 
-def climb_scoring_every_candidate(intel, start):
-    """GMapping's optimize as the scan matcher runs it, every candidate scored in full."""
+def test_the_beams_are_ordered_in_runs_of_neighbours_lowest_first():
+    terms = np.random.default_rng(4).uniform(0.0, 1.0, 181)
+    order = _lowest_first(terms, 8, np.empty(181, np.int64))
+    np.testing.assert_array_equal(np.sort(order), np.arange(181))
+    runs = np.split(order, np.flatnonzero(np.diff(order) != 1) + 1)
+    assert all(run[0] % 8 == 0 and len(run) == min(8, 181 - run[0]) for run in runs)
+    sums = [terms[run].sum() for run in runs]
+    assert sums == sorted(sums) and len(runs) == 23
+
+
+def climb_scoring_every_candidate(intel, start, revisits):
+    """GMapping's optimize as the scan matcher runs it, every candidate scored in full;
+    ``revisits`` counts the candidates the climb had scored before, to the bit."""
     current, current_score = start.copy(), full_score(intel, start)
+    scored = {tuple(current)}
     linear, angular = STEPS
     best_score, refinement, came_back = -1.0, 0, -1
     while current_score > best_score or refinement < REFINEMENTS:
@@ -128,6 +140,8 @@ def climb_scoring_every_candidate(intel, start):
             candidate[move // 2] += (1.0 if move % 2 == 0 else -1.0) * (
                 angular if move // 2 == 2 else linear
             )
+            revisits[0] += tuple(candidate) in scored
+            scored.add(tuple(candidate))
             score = full_score(intel, candidate)
             if score > current_score:
                 current_score, best_candidate, taken = score, candidate, move
@@ -139,13 +153,14 @@ def climb_scoring_every_candidate(intel, start):
 def test_the_hill_climb_ends_where_scoring_every_candidate_in_full_does(intel):
     table, tiles, lattice, pose, hits, directions = intel
     rng = np.random.default_rng(2)
-    moved = 0
+    moved, revisits = 0, [0]
     for start in pose + rng.normal(0.0, [0.08, 0.08, 0.04], (12, 3)):
         matched, score = hill_climb(
             table, tiles, lattice, start, np.zeros(3), hits, directions, PARAMS, STEPS, REFINEMENTS
         )
-        expected, expected_score = climb_scoring_every_candidate(intel, start)
+        expected, expected_score = climb_scoring_every_candidate(intel, start, revisits)
         np.testing.assert_array_equal(matched, expected)
         assert score == expected_score
         moved += int(np.hypot(*(matched[:2] - start[:2])) > 0.02)
     assert moved >= 6  # the climbs did go somewhere
+    assert revisits[0] > 0  # and came back to poses scored before, which the matcher skips

@@ -56,17 +56,23 @@ def _match_score(
     )
 
 
+BEAM_RUN = 8
+"""Neighbouring beams a climb keeps together when it orders them lowest-scoring first. Beam by
+beam (a full sort) gives up sooner still, but the windows of beams scored in turn share tiles
+and cache lines, and a sort of 176 terms at every move costs more than it saves: runs of 4, 8
+and 16 took 0.766, 0.737 and 0.747 ms a climb (davinci.bench.scan_matching), a full sort 0.874."""
+
+
 @njit(cache=True)
 def _lowest_first(terms, run, order):
     """``order`` = the beams in runs of ``run`` neighbours, the runs by ascending sum of terms."""
     beams = terms.shape[0]
-    runs = (beams + run - 1) // run
-    sums = np.zeros(runs)
+    sums = np.zeros((beams + run - 1) // run)
     for beam in range(beams):
         sums[beam // run] += terms[beam]
     index = 0
-    for r in np.argsort(sums):
-        for beam in range(r * run, min((r + 1) * run, beams)):
+    for lowest in np.argsort(sums):
+        for beam in range(lowest * run, min((lowest + 1) * run, beams)):
             order[index] = beam
             index += 1
     return order
@@ -121,7 +127,7 @@ def hill_climb(
         np.arange(beams),
         current_terms,
     )
-    order = _lowest_first(current_terms, 8, np.empty(beams, np.int64))
+    order = _lowest_first(current_terms, BEAM_RUN, np.empty(beams, np.int64))
     scored = np.empty((SCORED_POSES, 3))
     scored[0] = current
     scored_count = 1
@@ -172,7 +178,7 @@ def hill_climb(
         current[:] = best_candidate
         if taken >= 0:
             current_terms, best_terms = best_terms, current_terms
-            order = _lowest_first(current_terms, 8, order)
+            order = _lowest_first(current_terms, BEAM_RUN, order)
         came_back = taken ^ 1 if taken >= 0 else -1
     return current, current_score
 
