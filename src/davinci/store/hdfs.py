@@ -7,16 +7,22 @@ start` prints the export, and :meth:`ClusterConfig.client_env` builds it.
 
 from __future__ import annotations
 
+import os
+import threading
 import time
 import uuid
+from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
-from typing import Any, BinaryIO
+from typing import Any, BinaryIO, TypeVar
 from urllib.parse import urlparse
 
 from davinci.store.names import validate_entry_name, validate_key
 from davinci.store.writer import writer_tag
 
 CHUNK = 4 << 20
+
+Result = TypeVar("Result")
 
 
 class HdfsUnavailableError(ConnectionError):
@@ -25,6 +31,74 @@ class HdfsUnavailableError(ConnectionError):
     Defined with the HDFS area, not in davinci.hadoop, so that the store needs nothing of the
     Hadoop integration (which builds on the store to stage its jobs' files).
     """
+
+
+_libhdfs_worker: ThreadPoolExecutor | None = None
+_libhdfs_worker_started = threading.Lock()
+_on_worker = threading.local()
+
+
+def _mark_libhdfs_thread() -> None:
+    _on_worker.active = True
+
+
+def _forget_libhdfs_worker() -> None:
+    """A forked child has the parent's executor object but not its thread: start a new one."""
+    global _libhdfs_worker, _libhdfs_worker_started
+    _libhdfs_worker = None
+    _libhdfs_worker_started = threading.Lock()
+
+
+os.register_at_fork(after_in_child=_forget_libhdfs_worker)
+
+
+def on_libhdfs_thread(call: Callable[[], Result]) -> Result:
+    """Run ``call`` on the one thread of this process that calls into libhdfs.
+
+    pydoop's libhdfs (the copy in its sdist) crashes the JVM when threads share the file system:
+    eight threads adding one bag at once (the store's concurrent-add contract) died in
+    ``hdfsOpenFile`` -> ``jni_CallObjectMethodV`` -> ``Klass::method_at_vtable`` (SIGSEGV) in
+    round 9 and in round 13 of two runs; with every call on this thread, 80 rounds ran clean. One
+    long-lived thread also attaches to the JVM once, instead of each request thread attaching and
+    detaching. An HDFS call is a NameNode
+    round trip (milliseconds); the hop to this thread costs microseconds.
+    """
+    global _libhdfs_worker
+    if getattr(_on_worker, "active", False):
+        return call()
+    with _libhdfs_worker_started:
+        if _libhdfs_worker is None:
+            _libhdfs_worker = ThreadPoolExecutor(
+                1, thread_name_prefix="libhdfs", initializer=_mark_libhdfs_thread
+            )
+    return _libhdfs_worker.submit(call).result()
+
+
+class _OnLibhdfsThread:
+    """A pydoop file system or file whose every method call runs on the libhdfs thread.
+
+    Each call is one hop, so a long upload or download interleaves with other requests' calls
+    chunk by chunk instead of holding the thread for the whole transfer.
+    """
+
+    def __init__(self, target: Any) -> None:
+        self._target = target
+
+    def __getattr__(self, name: str) -> Callable[..., Any]:
+        method = getattr(self._target, name)
+
+        def call(*args: Any, **kwargs: Any) -> Any:
+            result = on_libhdfs_thread(lambda: method(*args, **kwargs))
+            # The files that open_file returns call into libhdfs too.
+            return _OnLibhdfsThread(result) if name == "open_file" else result
+
+        return call
+
+    def __enter__(self) -> _OnLibhdfsThread:
+        return self
+
+    def __exit__(self, *exc_info: object) -> None:
+        self.close()
 
 
 def _connect(host: str, port: int) -> Any:
@@ -47,7 +121,7 @@ class HdfsArea:
         self.root = "/" + root.strip("/")
         self.location = f"{uri.rstrip('/') if uri else 'hdfs://(fs.defaultFS)'}{self.root}"
         try:
-            self._fs = _connect(host, port)
+            self._fs = _OnLibhdfsThread(on_libhdfs_thread(lambda: _connect(host, port)))
         except (OSError, RuntimeError) as error:
             raise HdfsUnavailableError(
                 f"cannot connect to HDFS at {self.location}: {error}"
