@@ -13,7 +13,12 @@ from testpaths import INTEL_LOG
 from davinci.io import open_scan_stream
 from davinci.slam.config import SlamConfig
 from davinci.slam.island import Island, IslandFilter
-from davinci.slam.likelihood_field import likelihood_field_score, match_score, usable_beams
+from davinci.slam.likelihood_field import (
+    likelihood_field_score,
+    match_score,
+    scan_frame,
+    usable_beams,
+)
 from davinci.slam.raycast import laser_poses_of
 from davinci.slam.scan_matcher import _lowest_first, hill_climb
 
@@ -48,10 +53,7 @@ def given_up_score(intel, pose, to_beat, order=None):
     order = np.arange(len(hits)) if order is None else order
     terms = np.empty(len(hits))
     return match_score(
-        table,
-        tiles,
-        lattice,
-        pose,
+        scan_frame(table, tiles, lattice, pose),
         hits,
         directions,
         KERNEL,

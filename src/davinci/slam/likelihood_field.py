@@ -44,11 +44,18 @@ def usable_beams(
 
 
 @njit(cache=True, inline="always")
-def _scan_frame(lattice: np.ndarray, laser_pose: np.ndarray) -> tuple:
-    """(laser x, y, cos, sin of its heading, grid origin x, y, resolution, width, height, the
-    free-space step back and the hit offsets' scale in metres) for _nearest_obstacle_sq."""
+def scan_frame(
+    table: np.ndarray, tiles: np.ndarray, lattice: np.ndarray, laser_pose: np.ndarray
+) -> tuple:
+    """What _nearest_obstacle_sq reads of the map and the pose: the map's flat views (one index
+    per cell instead of four, which numba checks each for wraparound: ``tiles`` and ``table``
+    flat, the table's columns), the laser x, y, cos, sin of its heading, grid origin x, y,
+    resolution, width, height, the free-space step back and the hit offsets' scale in metres."""
     resolution = lattice[2]
     return (
+        tiles.reshape(-1),
+        table.reshape(-1),
+        table.shape[1],
         laser_pose[0],
         laser_pose[1],
         math.cos(laser_pose[2]),
@@ -65,9 +72,6 @@ def _scan_frame(lattice: np.ndarray, laser_pose: np.ndarray) -> tuple:
 
 @njit(cache=True, inline="always")
 def _nearest_obstacle_sq(
-    cells: np.ndarray,
-    table_cells: np.ndarray,
-    tile_columns: int,
     frame: tuple,
     hits: np.ndarray,
     directions: np.ndarray,
@@ -76,11 +80,12 @@ def _nearest_obstacle_sq(
     occupied_above: int,
 ) -> float:
     """Squared distance from ``beam``'s endpoint to the nearest obstacle it hits in the window
-    round it, inf if none (the flat map views and the _scan_frame of likelihood_field_score).
+    round it, inf if none (``frame``: scan_frame's).
 
     Inlined (numba IR); the frame comes as scalars, read once per scan, not once per beam.
     """
-    x, y, cos, sin, origin_x, origin_y, resolution, width, height, free_back, hit_scale = frame
+    cells, table_cells, tile_columns, x, y, cos, sin = frame[:7]
+    origin_x, origin_y, resolution, width, height, free_back, hit_scale = frame[7:]
     hx = x + cos * hits[beam, 0] - sin * hits[beam, 1]
     hy = y + sin * hits[beam, 0] + cos * hits[beam, 1]
     dx = cos * directions[beam, 0] - sin * directions[beam, 1]
@@ -131,24 +136,12 @@ def likelihood_field_score(
 ) -> tuple[float, float, int]:
     """(match score, log-likelihood, beams with an obstacle found) of a scan at ``laser_pose``
     on one particle's map (tile ``table``; ``lattice`` = origin x, y, resolution, width, height)."""
-    frame = _scan_frame(lattice, laser_pose)
-    # Flat views: one index per cell instead of four (numba checks each for wraparound).
-    cells, table_cells, tile_columns = tiles.reshape(-1), table.reshape(-1), table.shape[1]
+    frame = scan_frame(table, tiles, lattice, laser_pose)
     score = 0.0
     log_likelihood = 0.0
     found_count = 0
     for beam in range(hits.shape[0]):
-        best = _nearest_obstacle_sq(
-            cells,
-            table_cells,
-            tile_columns,
-            frame,
-            hits,
-            directions,
-            beam,
-            kernel,
-            occupied_above,
-        )
+        best = _nearest_obstacle_sq(frame, hits, directions, beam, kernel, occupied_above)
         if best < math.inf:
             score += math.exp(-best / sigma)
             log_likelihood -= best / likelihood_sigma
@@ -160,10 +153,7 @@ def likelihood_field_score(
 
 @njit(cache=True)
 def match_score(
-    table: np.ndarray,
-    tiles: np.ndarray,
-    lattice: np.ndarray,
-    laser_pose: np.ndarray,
+    frame: tuple,
     hits: np.ndarray,
     directions: np.ndarray,
     kernel: int,
@@ -173,8 +163,9 @@ def match_score(
     order: np.ndarray,
     terms: np.ndarray,
 ) -> float:
-    """likelihood_field_score's match score, or -inf as soon as it cannot exceed ``to_beat``;
-    each beam's term exp(-d^2 / sigma) (0 if no obstacle) is left in ``terms``.
+    """likelihood_field_score's match score of the scan in ``frame`` (scan_frame's: a map and
+    a laser pose), or -inf as soon as it cannot exceed ``to_beat``; each beam's term
+    exp(-d^2 / sigma) (0 if no obstacle) is left in ``terms``.
 
     A hill climb only needs a candidate's score if it beats the best so far. Each beam adds at
     most 1, so once the terms so far plus the beams left cannot exceed ``to_beat`` the scan is
@@ -182,25 +173,13 @@ def match_score(
     candidate is a step away from first, so that a candidate that falls behind does so sooner.
     The terms are then summed in beam order: the score is likelihood_field_score's to the bit.
     """
-    frame = _scan_frame(lattice, laser_pose)
-    cells, table_cells, tile_columns = tiles.reshape(-1), table.reshape(-1), table.shape[1]
     beams = hits.shape[0]
     # Rounding in a sum of up to n terms <= 1 stays far below this (about n^2 * 1.1e-16).
     give_up_below = to_beat - beams * GIVE_UP_SLACK
     so_far = 0.0
     for index in range(beams):
         beam = order[index]
-        best = _nearest_obstacle_sq(
-            cells,
-            table_cells,
-            tile_columns,
-            frame,
-            hits,
-            directions,
-            beam,
-            kernel,
-            occupied_above,
-        )
+        best = _nearest_obstacle_sq(frame, hits, directions, beam, kernel, occupied_above)
         term = math.exp(-best / sigma) if best < math.inf else 0.0
         terms[beam] = term
         so_far += term

@@ -13,7 +13,7 @@ import math
 import numpy as np
 from numba import njit
 
-from davinci.slam.likelihood_field import likelihood_field_score, match_score
+from davinci.slam.likelihood_field import likelihood_field_score, match_score, scan_frame
 
 
 @njit(cache=True)
@@ -41,10 +41,7 @@ def _match_score(
     terms,
 ):
     return match_score(
-        table,
-        tiles,
-        lattice,
-        _laser_pose(pose, laser_offset, laser),
+        scan_frame(table, tiles, lattice, _laser_pose(pose, laser_offset, laser)),
         hits,
         directions,
         int(params[0]),
