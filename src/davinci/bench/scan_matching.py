@@ -5,7 +5,8 @@ the next scan's motion samples are kept, and ``match_particles`` is timed on the
 (``time.process_time``, the best of REPEATS, one thread), and so is one complete score of the
 scan per particle (``weigh_particles``, repeated so that the maps are as warm in the caches as
 in a climb). GMapping's climb makes some 94 scores per particle and scan (84 after the pose just
-left is no longer scored again); the matcher gives up part-way on most of them.
+left is no longer scored again, some 78 once no pose is scored twice); the matcher gives up
+part-way on most of them.
 """
 
 from __future__ import annotations
