@@ -14,6 +14,7 @@ import numpy as np
 from numba import njit
 
 from davinci.slam.likelihood_field import likelihood_field_score, match_score, scan_frame
+from davinci.slam.work_queue import shared_counter, take_next
 
 
 @njit(cache=True)
@@ -181,14 +182,28 @@ def hill_climb(
 
 
 @njit(cache=True, nogil=True)
-def match_particles(
-    tables, tiles, lattice, poses, laser_offset, hits, directions, params, steps, refinements
+def match_taken(
+    tables,
+    tiles,
+    lattice,
+    poses,
+    laser_offset,
+    hits,
+    directions,
+    params,
+    steps,
+    refinements,
+    counter,
+    matched,
+    scores,
 ):
-    """Hill-climb every particle against its own map; returns (matched poses, match scores)."""
-    count = poses.shape[0]
-    matched = np.empty_like(poses)
-    scores = np.empty(count)
-    for particle in range(count):
+    """Hill-climb the particles that this thread takes from ``counter`` (``work_queue.take_next``)
+    until none is left, writing each one's matched pose and score to its row of ``matched`` and
+    ``scores``; threads running this on the same counter share the particles as they come free."""
+    while True:
+        particle = take_next(counter)
+        if particle >= poses.shape[0]:
+            return
         matched[particle], scores[particle] = hill_climb(
             tables[particle],
             tiles,
@@ -201,6 +216,29 @@ def match_particles(
             steps,
             refinements,
         )
+
+
+def match_particles(
+    tables, tiles, lattice, poses, laser_offset, hits, directions, params, steps, refinements
+) -> tuple[np.ndarray, np.ndarray]:
+    """Hill-climb every particle against its own map on this thread; returns (matched poses,
+    match scores)."""
+    matched, scores = np.empty_like(poses), np.empty(poses.shape[0])
+    match_taken(
+        tables,
+        tiles,
+        lattice,
+        poses,
+        laser_offset,
+        hits,
+        directions,
+        params,
+        steps,
+        refinements,
+        shared_counter(),
+        matched,
+        scores,
+    )
     return matched, scores
 
 
