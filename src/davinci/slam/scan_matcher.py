@@ -218,27 +218,12 @@ def match_taken(
         )
 
 
-def match_particles(
-    tables, tiles, lattice, poses, laser_offset, hits, directions, params, steps, refinements
-) -> tuple[np.ndarray, np.ndarray]:
-    """Hill-climb every particle against its own map on this thread; returns (matched poses,
-    match scores)."""
+def match_particles(*climbs: np.ndarray | int) -> tuple[np.ndarray, np.ndarray]:
+    """``match_taken`` over every particle on this thread alone, ``climbs`` its arguments up to
+    ``refinements``; returns (matched poses, match scores)."""
+    poses = climbs[3]
     matched, scores = np.empty_like(poses), np.empty(poses.shape[0])
-    match_taken(
-        tables,
-        tiles,
-        lattice,
-        poses,
-        laser_offset,
-        hits,
-        directions,
-        params,
-        steps,
-        refinements,
-        shared_counter(),
-        matched,
-        scores,
-    )
+    match_taken(*climbs, shared_counter(), matched, scores)
     return matched, scores
 
 
