@@ -2,12 +2,14 @@
 
 import numpy as np
 import pytest
-from slam_room import ANGLES, RESOLUTION, room_map, room_ranges
+from slam_room import ANGLES, RESOLUTION, room_map, room_ranges, scan_into
 
 from davinci.slam.correlation import map_correlation
+from davinci.slam.grid import GridGeometry
 from davinci.slam.likelihood_field import likelihood_field_score, usable_beams
 from davinci.slam.raycast import ray_buffer
 from davinci.slam.scan_matcher import hill_climb
+from davinci.slam.tiles import ParticleMaps
 
 TRUE_POSE = np.array([3.1, 2.2, 0.3])
 PARAMS = np.array([1, 0, 0.05, 0.075, -0.5])  # kernel, occupied above, sigma, lsigma, null
@@ -80,6 +82,46 @@ def test_hill_climbing_recovers_the_true_pose_from_an_odometry_error(room):
         assert np.hypot(*(matched[:2] - TRUE_POSE[:2])) < 0.015
         assert abs(matched[2] - TRUE_POSE[2]) < 0.005
         assert score > 0
+
+
+def test_noisy_walls_do_not_pull_the_match_towards_the_robot():
+    """A laser with 2 cm range noise drives along the room facing its far wall; matched from
+    their true poses, its scans must come out where they were taken. Noise makes walls thick
+    towards the robot (a short reading's cell is occupied once one visit in ten hits it); with
+    the free cell looked at sqrt(2) cells back (GMapping's) only that layer counted, and every
+    match came out 11 mm short of the far wall, which FastSLAM added up into maps 0.4-1.1 % too
+    small (docs/slam.md)."""
+    rng = np.random.default_rng(0)
+    geometry = GridGeometry(-1.0, -1.0, RESOLUTION, 160, 120)
+    maps = ParticleMaps.empty(1, geometry)
+    poses = [
+        np.array([x, 2.0 + 0.3 * np.sin(3 * x), 0.2 * np.cos(2 * x)])
+        for x in np.arange(1.0, 4.0, 0.05)
+    ]
+    for pose in poses:
+        scan_into(
+            maps, geometry, pose, room_ranges(pose) + rng.normal(0, 0.02, ANGLES.size), ANGLES
+        )
+    errors = []
+    for pose in poses[::3]:
+        ranges = room_ranges(pose) + rng.normal(0, 0.02, ANGLES.size)
+        hits, directions = usable_beams(ranges, ANGLES, 80.0, 30.0, 0)
+        matched, _ = hill_climb(
+            maps.tables[0],
+            maps.tiles,
+            np.array(geometry.to_list()),
+            pose.copy(),
+            np.zeros(3),
+            hits,
+            directions,
+            np.array([1, 0, 0.005, 0.075, -0.5]),
+            np.array([0.05, 0.05]),
+            5,
+        )
+        errors.append(matched - pose)
+    bias = np.mean(errors, axis=0)
+    assert abs(bias[0]) < 0.003  # free cell sqrt(2) cells back: -0.011 m
+    assert abs(bias[1]) < 0.003
 
 
 def test_map_correlation_peaks_at_the_true_pose_and_is_a_correlation(room):

@@ -3,9 +3,10 @@
 Table 6.3 scores each beam endpoint by its distance to the nearest obstacle. Instead of a
 precomputed distance transform (one per particle map per scan would dominate the run time), the
 nearest obstacle is searched in a (2k+1)^2 window around the endpoint, as GMapping does, and an
-obstacle only counts if the cell just before it along the beam is not occupied (so the beam
-really hits its near side, not the inside of a wall). The distance is measured to the mean
-position of the endpoints that hit the cell, not to its centre. The per-beam terms are:
+obstacle only counts if the cell FREE_STEP_CELLS before it along the beam is not occupied (so the
+beam really hits its near side, not the inside of a wall, and a beam grazing along a wall does
+not match the wall's own cells). The distance is measured to the mean position of the endpoints
+that hit the cell, not to its centre. The per-beam terms are:
 
 - match score  s = sum exp(-d^2 / sigma)          (the scan matcher's objective)
 - log-likelihood l = sum -d^2 / lsigma, or the z_random floor null / lsigma where no obstacle is
@@ -23,8 +24,16 @@ from davinci.slam.grid import HIT_COUNT, HIT_OFFSET_SCALE, HIT_X, HIT_Y, LOG_ODD
 from davinci.slam.raycast import beam_returns
 from davinci.slam.tiles import cell_start
 
-FREE_STEP_CELLS = math.sqrt(2.0)
-"""How far before the endpoint (in cells) the "beam came through free space" cell is looked at."""
+FREE_STEP_CELLS = 2.5
+"""How far before the endpoint (in cells) the "beam came through free space" cell is looked at.
+Range noise makes a wall thick towards the robot: a cell in front of it is occupied once one
+visit in ten is a short reading (log-odds hit 0.9, miss -0.1). GMapping's sqrt(2) cells looks at
+that layer, so only the layer nearest the robot counted, whose mean hit is short of the wall:
+matched at their true poses, scans came out 4-11 mm behind (room of 2 cm noise, office, fr079),
+and the suite's maps 0.4-1.1 % too small (docs/slam.md, "Why the maps came out small"). 2.5
+cells looks past that layer, so both layers count and the nearer mean wins; no test at all
+(Table 6.3 as printed) lets beams that graze a featureless corridor's walls match the last
+scans' own hits, which pull every match back towards the previous pose."""
 GIVE_UP_SLACK = 1e-9
 """Per beam: how far below ``to_beat`` a score's bound must be before likelihood_field_score gives
 up, so that floating-point rounding can never make it give up a score that would have won."""

@@ -4,6 +4,8 @@ From the pose drawn from the motion model, a steepest-ascent hill climb over the
 (+-x, +-y, +-theta) maximises the likelihood field match score; when no move improves, the steps
 are halved, ``refinements`` times (Grisetti et al. 2007, Sec. IV; GMapping lstep/astep/iterations).
 The matched pose is the mode of the improved proposal p(x_t | m, z_t, x_{t-1}, u_t).
+The score is the likelihood field's (davinci.slam.likelihood_field): per beam, the nearest
+obstacle seen from free space, measured to its mean hit.
 """
 
 from __future__ import annotations
