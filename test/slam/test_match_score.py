@@ -13,9 +13,14 @@ from testpaths import INTEL_LOG
 from davinci.io import open_scan_stream
 from davinci.slam.config import SlamConfig
 from davinci.slam.island import Island, IslandFilter
-from davinci.slam.likelihood_field import likelihood_field_score, usable_beams
+from davinci.slam.likelihood_field import (
+    likelihood_field_score,
+    match_score,
+    scan_frame,
+    usable_beams,
+)
 from davinci.slam.raycast import laser_poses_of
-from davinci.slam.scan_matcher import hill_climb
+from davinci.slam.scan_matcher import _lowest_first, hill_climb
 
 KERNEL, OCCUPIED_ABOVE, SIGMA = 1, 0, 0.005
 PARAMS = np.array([KERNEL, OCCUPIED_ABOVE, SIGMA, 0.075, -0.5])
@@ -41,28 +46,30 @@ def intel():
     return island.maps.tables[0], island.maps.tiles, lattice, laser_pose, hits, directions
 
 
-def given_up_score(intel, pose, to_beat):
-    """The match score at ``pose`` if it may beat ``to_beat``, else -inf."""
+def given_up_score(intel, pose, to_beat, order=None):
+    """The match score at ``pose`` if it may beat ``to_beat`` (beams scored in ``order``, by
+    default in turn), else -inf."""
     table, tiles, lattice, _, hits, directions = intel
-    return likelihood_field_score(
-        table,
-        tiles,
-        lattice,
-        pose,
+    order = np.arange(len(hits)) if order is None else order
+    terms = np.empty(len(hits))
+    return match_score(
+        scan_frame(table, tiles, lattice, pose),
         hits,
         directions,
         KERNEL,
         OCCUPIED_ABOVE,
         SIGMA,
-        0.075,
-        -0.5,
         to_beat,
-    )[0]
+        order,
+        terms,
+    )
 
 
 def full_score(intel, pose):
-    """The match score at ``pose`` with every beam scored (nothing to beat)."""
-    return given_up_score(intel, pose, -math.inf)
+    """The match score at ``pose`` with every beam scored: the likelihood field's."""
+    table, tiles, lattice, _, hits, directions = intel
+    args = (table, tiles, lattice, pose, hits, directions, KERNEL, OCCUPIED_ABOVE, SIGMA)
+    return likelihood_field_score(*args, 0.075, -0.5)[0]
 
 
 def test_a_score_that_beats_the_bar_is_the_full_score_to_the_bit(intel):
@@ -81,19 +88,23 @@ def test_a_score_that_beats_the_bar_is_the_full_score_to_the_bit(intel):
     scores = [full_score(intel, p) for p in [*near, *anywhere]]
     assert full_score(intel, pose) > 0.5 * len(hits)  # the scan is in the map at this pose
     assert min(scores) == 0.0  # and some see nothing of it
+    shuffled = rng.permutation(len(hits))
     for p, score in zip([*near, *anywhere], scores, strict=True):
+        assert given_up_score(intel, p, -math.inf) == score
         assert given_up_score(intel, p, score - 1e-9) == score
-        assert given_up_score(intel, p, score - 1.0) == score
+        assert given_up_score(intel, p, score - 1.0, shuffled) == score
 
 
 def test_a_score_is_given_up_only_when_it_cannot_beat_the_bar(intel):
     rng = np.random.default_rng(1)
     pose = intel[3]
     given_up = 0
+    beams = len(intel[4])
     for p in pose + rng.normal(0.0, [0.05, 0.05, 0.03], (300, 3)):
         score = full_score(intel, p)
+        order = rng.permutation(beams) if rng.uniform() < 0.5 else np.arange(beams)
         for to_beat in (score - 1e-9, score, score + 1e-9, score + 5.0, rng.uniform(0, 200)):
-            result = given_up_score(intel, p, to_beat)
+            result = given_up_score(intel, p, to_beat, order)
             if result == -math.inf:
                 given_up += 1
                 assert score <= to_beat
@@ -102,9 +113,21 @@ def test_a_score_is_given_up_only_when_it_cannot_beat_the_bar(intel):
     assert given_up > 300  # the bars above the score do make it give up
 
 
-def climb_scoring_every_candidate(intel, start):
-    """GMapping's optimize as the scan matcher runs it, every candidate scored in full."""
+def test_the_beams_are_ordered_in_runs_of_neighbours_lowest_first():
+    terms = np.random.default_rng(4).uniform(0.0, 1.0, 181)
+    order = _lowest_first(terms, 8, np.empty(181, np.int64))
+    np.testing.assert_array_equal(np.sort(order), np.arange(181))
+    runs = np.split(order, np.flatnonzero(np.diff(order) != 1) + 1)
+    assert all(run[0] % 8 == 0 and len(run) == min(8, 181 - run[0]) for run in runs)
+    sums = [terms[run].sum() for run in runs]
+    assert sums == sorted(sums) and len(runs) == 23
+
+
+def climb_scoring_every_candidate(intel, start, revisits):
+    """GMapping's optimize as the scan matcher runs it, every candidate scored in full;
+    ``revisits`` counts the candidates the climb had scored before, to the bit."""
     current, current_score = start.copy(), full_score(intel, start)
+    scored = {tuple(current)}
     linear, angular = STEPS
     best_score, refinement, came_back = -1.0, 0, -1
     while current_score > best_score or refinement < REFINEMENTS:
@@ -119,6 +142,8 @@ def climb_scoring_every_candidate(intel, start):
             candidate[move // 2] += (1.0 if move % 2 == 0 else -1.0) * (
                 angular if move // 2 == 2 else linear
             )
+            revisits[0] += tuple(candidate) in scored
+            scored.add(tuple(candidate))
             score = full_score(intel, candidate)
             if score > current_score:
                 current_score, best_candidate, taken = score, candidate, move
@@ -130,13 +155,14 @@ def climb_scoring_every_candidate(intel, start):
 def test_the_hill_climb_ends_where_scoring_every_candidate_in_full_does(intel):
     table, tiles, lattice, pose, hits, directions = intel
     rng = np.random.default_rng(2)
-    moved = 0
+    moved, revisits = 0, [0]
     for start in pose + rng.normal(0.0, [0.08, 0.08, 0.04], (12, 3)):
         matched, score = hill_climb(
             table, tiles, lattice, start, np.zeros(3), hits, directions, PARAMS, STEPS, REFINEMENTS
         )
-        expected, expected_score = climb_scoring_every_candidate(intel, start)
+        expected, expected_score = climb_scoring_every_candidate(intel, start, revisits)
         np.testing.assert_array_equal(matched, expected)
         assert score == expected_score
         moved += int(np.hypot(*(matched[:2] - start[:2])) > 0.02)
     assert moved >= 6  # the climbs did go somewhere
+    assert revisits[0] > 0  # and came back to poses scored before, which the matcher skips

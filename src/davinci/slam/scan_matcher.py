@@ -15,7 +15,7 @@ import math
 import numpy as np
 from numba import njit
 
-from davinci.slam.likelihood_field import likelihood_field_score
+from davinci.slam.likelihood_field import likelihood_field_score, match_score, scan_frame
 
 
 @njit(cache=True)
@@ -28,24 +28,70 @@ def _laser_pose(pose: np.ndarray, offset: np.ndarray, out: np.ndarray) -> np.nda
 
 
 @njit(cache=True)
-def _score(
-    table, tiles, lattice, pose, laser_offset, hits, directions, params, laser, to_beat=-math.inf
+def _match_score(
+    table,
+    tiles,
+    lattice,
+    pose,
+    laser_offset,
+    hits,
+    directions,
+    params,
+    laser,
+    to_beat,
+    order,
+    terms,
 ):
-    kernel, occupied_above, sigma, likelihood_sigma, null_ll = params
-    return likelihood_field_score(
-        table,
-        tiles,
-        lattice,
-        _laser_pose(pose, laser_offset, laser),
+    return match_score(
+        scan_frame(table, tiles, lattice, _laser_pose(pose, laser_offset, laser)),
         hits,
         directions,
-        int(kernel),
-        int(occupied_above),
-        sigma,
-        likelihood_sigma,
-        null_ll,
+        int(params[0]),
+        int(params[1]),
+        params[2],
         to_beat,
+        order,
+        terms,
     )
+
+
+BEAM_RUN = 8
+"""Neighbouring beams a climb keeps together when it orders them lowest-scoring first. Beam by
+beam (a full sort) gives up sooner still, but the windows of beams scored in turn share tiles
+and cache lines, and a sort of 176 terms at every move costs more than it saves: runs of 4, 8
+and 16 took 0.766, 0.737 and 0.747 ms a climb (davinci.bench.scan_matching), a full sort 0.874."""
+
+
+@njit(cache=True)
+def _lowest_first(terms, run, order):
+    """``order`` = the beams in runs of ``run`` neighbours, the runs by ascending sum of terms."""
+    beams = terms.shape[0]
+    sums = np.zeros((beams + run - 1) // run)
+    for beam in range(beams):
+        sums[beam // run] += terms[beam]
+    index = 0
+    for lowest in np.argsort(sums):
+        for beam in range(lowest * run, min((lowest + 1) * run, beams)):
+            order[index] = beam
+            index += 1
+    return order
+
+
+SCORED_POSES = 256
+"""Poses a climb remembers having scored (climbs make some 84 scores; beyond, it re-scores)."""
+
+
+@njit(cache=True)
+def _scored_before(pose, scored, count):
+    """Whether ``pose`` is, to the bit, one of the first ``count`` rows of ``scored``."""
+    for index in range(count):
+        if (
+            scored[index, 0] == pose[0]
+            and scored[index, 1] == pose[1]
+            and scored[index, 2] == pose[2]
+        ):
+            return True
+    return False
 
 
 @njit(cache=True)
@@ -55,13 +101,35 @@ def hill_climb(
     """Best pose found from ``start`` and its match score (Grisetti's ScanMatcher::optimize).
 
     A candidate is scored against the best score so far, and given up as soon as it cannot beat
-    it: the same climb to the bit as scoring every candidate in full (test_match_score).
+    it, its beams scored in ascending order of their terms at the pose it is a step from. A
+    candidate the climb has scored before (two moves across an earlier one lead back to a pose
+    of the earlier round) is not scored again: it scored at most the best of its time, and the
+    climb's best only grows. The same climb to the bit as scoring every candidate in full
+    (test_match_score).
     """
     laser = np.empty(3)
+    beams = hits.shape[0]
+    # Per-beam terms: of the current pose, of the round's best candidate, of the one scored.
+    current_terms, best_terms, terms = np.empty(beams), np.empty(beams), np.empty(beams)
     current = start.copy()
-    current_score = _score(
-        table, tiles, lattice, current, laser_offset, hits, directions, params, laser
-    )[0]
+    current_score = _match_score(
+        table,
+        tiles,
+        lattice,
+        current,
+        laser_offset,
+        hits,
+        directions,
+        params,
+        laser,
+        -math.inf,
+        np.arange(beams),
+        current_terms,
+    )
+    order = _lowest_first(current_terms, BEAM_RUN, np.empty(beams, np.int64))
+    scored = np.empty((SCORED_POSES, 3))
+    scored[0] = current
+    scored_count = 1
     linear, angular = steps[0], steps[1]
     best_score = -1.0
     refinement = 0
@@ -82,7 +150,12 @@ def hill_climb(
             candidate[:] = current
             axis, sign = move // 2, 1.0 if move % 2 == 0 else -1.0
             candidate[axis] += sign * (angular if axis == 2 else linear)
-            score = _score(
+            if _scored_before(candidate, scored, scored_count):
+                continue
+            if scored_count < SCORED_POSES:
+                scored[scored_count] = candidate
+                scored_count += 1
+            score = _match_score(
                 table,
                 tiles,
                 lattice,
@@ -93,12 +166,18 @@ def hill_climb(
                 params,
                 laser,
                 current_score,  # a candidate that cannot beat it is given up part-way
-            )[0]
+                order,
+                terms,
+            )
             if score > current_score:
                 current_score = score
                 best_candidate[:] = candidate
+                best_terms, terms = terms, best_terms
                 taken = move
         current[:] = best_candidate
+        if taken >= 0:
+            current_terms, best_terms = best_terms, current_terms
+            order = _lowest_first(current_terms, BEAM_RUN, order)
         came_back = taken ^ 1 if taken >= 0 else -1
     return current, current_score
 
@@ -130,18 +209,21 @@ def match_particles(
 @njit(cache=True, nogil=True)
 def weigh_particles(tables, tiles, lattice, poses, laser_offset, hits, directions, params):
     """Log-likelihood of the scan for every particle at its pose, without matching."""
+    kernel, occupied_above, sigma, likelihood_sigma, null_ll = params
     log_likelihoods = np.empty(poses.shape[0])
     laser = np.empty(3)
     for particle in range(poses.shape[0]):
-        log_likelihoods[particle] = _score(
+        log_likelihoods[particle] = likelihood_field_score(
             tables[particle],
             tiles,
             lattice,
-            poses[particle],
-            laser_offset,
+            _laser_pose(poses[particle], laser_offset, laser),
             hits,
             directions,
-            params,
-            laser,
+            int(kernel),
+            int(occupied_above),
+            sigma,
+            likelihood_sigma,
+            null_ll,
         )[1]
     return log_likelihoods
