@@ -16,7 +16,7 @@ from davinci.slam import likelihood_field, scan_matcher
 
 
 def test_the_packages_kernels_are_stamped_with_all_their_sources() -> None:
-    for kernel in (likelihood_field.likelihood_field_score, scan_matcher.match_taken):
+    for kernel in (likelihood_field.likelihood_field_score, scan_matcher.match_particles):
         locator = kernel._cache._impl._locator
         assert isinstance(locator, jit_cache.PackageInTreeLocator)
         assert locator.get_source_stamp() == jit_cache.kernel_sources_stamp()

@@ -31,9 +31,8 @@ from davinci.slam.resampling import (
     low_variance_resample,
     normalized_weights,
 )
-from davinci.slam.scan_matcher import match_taken, weigh_particles
+from davinci.slam.scan_matcher import match_particles, weigh_particles
 from davinci.slam.tiles import ParticleMaps, table_shape
-from davinci.slam.work_queue import shared_counter
 
 _thread_pools: dict[tuple[int, int], ThreadPoolExecutor] = {}
 
@@ -220,7 +219,9 @@ class IslandFilter:
         hits, directions = usable_beams(
             scan.ranges, scan.angles, self.max_range, config.range_cap, config.beam_skip
         )
-        matched, scores = self._matched_on_threads(hits, directions)
+        matched, scores = self._over_particles(
+            match_particles, hits, directions, self.match_params, self.steps, config.refinements
+        )
         if config.proposal_sigma_xy > 0 or config.proposal_sigma_theta > 0:
             spread = np.array([config.proposal_sigma_xy] * 2 + [config.proposal_sigma_theta])
             matched = matched + self.rng.standard_normal(matched.shape) * spread
@@ -234,46 +235,15 @@ class IslandFilter:
         return [slice(start, stop) for start, stop in itertools.pairwise(bounds) if stop > start]
 
     def _on_threads(self, run: Callable, *arguments: list) -> list:
-        """``run(part, *the part's arguments)`` for each of the parts, one a thread; their
-        outputs in the parts' order."""
-        return self._jobs_on_threads(run, list(zip(self._parts(), *arguments, strict=True)))
-
-    def _jobs_on_threads(self, run: Callable, jobs: list[tuple]) -> list:
-        """``run(*job)`` for each job, one a thread (the first on this one, which would only
-        wait otherwise); their outputs in the jobs' order."""
+        """``run(part, *the part's arguments)`` for each of the parts, one a thread (the first
+        on this one, which would only wait otherwise); their outputs in the parts' order."""
+        jobs = list(zip(self._parts(), *arguments, strict=True))
         others = [_thread_pool(self.threads - 1).submit(run, *job) for job in jobs[1:]]
         try:
             first = run(*jobs[0])
         finally:
             wait(others)  # none may still be writing when this returns, or raises
         return [first] + [other.result() for other in others]
-
-    def _matched_on_threads(
-        self, hits: np.ndarray, directions: np.ndarray
-    ) -> tuple[np.ndarray, np.ndarray]:
-        """(matched poses, match scores) of all particles, the ``threads`` threads taking the
-        particles one at a time from a shared counter: a climb's cost varies from particle to
-        particle, so fixed slices would leave one thread idle while the other finishes."""
-        island, config = self.island, self.config
-        matched, scores = np.empty_like(island.poses), np.empty(len(island))
-        counter = shared_counter()
-        climbs = (
-            island.maps.tables,
-            island.maps.tiles,
-            self._lattice(),
-            island.poses,
-            self.laser_offset,
-            hits,
-            directions,
-            self.match_params,
-            self.steps,
-            config.refinements,
-            counter,
-            matched,
-            scores,
-        )
-        self._jobs_on_threads(match_taken, [climbs] * min(self.threads, len(island)))
-        return matched, scores
 
     def _over_particles(self, kernel: Callable, *arguments: object):
         """``kernel(tables, tiles, lattice, poses, laser_offset, *arguments)`` for all particles,

@@ -16,7 +16,6 @@ import numpy as np
 from numba import njit
 
 from davinci.slam.likelihood_field import likelihood_field_score, match_score, scan_frame
-from davinci.slam.work_queue import shared_counter, take_next
 
 
 @njit(cache=True)
@@ -184,28 +183,14 @@ def hill_climb(
 
 
 @njit(cache=True, nogil=True)
-def match_taken(
-    tables,
-    tiles,
-    lattice,
-    poses,
-    laser_offset,
-    hits,
-    directions,
-    params,
-    steps,
-    refinements,
-    counter,
-    matched,
-    scores,
+def match_particles(
+    tables, tiles, lattice, poses, laser_offset, hits, directions, params, steps, refinements
 ):
-    """Hill-climb the particles that this thread takes from ``counter`` (``work_queue.take_next``)
-    until none is left, writing each one's matched pose and score to its row of ``matched`` and
-    ``scores``; threads running this on the same counter share the particles as they come free."""
-    while True:
-        particle = take_next(counter)
-        if particle >= poses.shape[0]:
-            return
+    """Hill-climb every particle against its own map; returns (matched poses, match scores)."""
+    count = poses.shape[0]
+    matched = np.empty_like(poses)
+    scores = np.empty(count)
+    for particle in range(count):
         matched[particle], scores[particle] = hill_climb(
             tables[particle],
             tiles,
@@ -218,14 +203,6 @@ def match_taken(
             steps,
             refinements,
         )
-
-
-def match_particles(*climbs: np.ndarray | int) -> tuple[np.ndarray, np.ndarray]:
-    """``match_taken`` over every particle on this thread alone, ``climbs`` its arguments up to
-    ``refinements``; returns (matched poses, match scores)."""
-    poses = climbs[3]
-    matched, scores = np.empty_like(poses), np.empty(poses.shape[0])
-    match_taken(*climbs, shared_counter(), matched, scores)
     return matched, scores
 
 
