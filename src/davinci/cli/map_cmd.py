@@ -11,15 +11,12 @@ from dataclasses import dataclass
 from tqdm import tqdm
 
 from davinci.backends import BACKENDS, get_backend
-from davinci.hadoop.errors import HadoopError
 from davinci.io import ScanStream, open_scan_stream
-from davinci.io.bag import bag_robots
 from davinci.maps import read_map_server
 from davinci.pipeline.outputs import write_outputs, write_team_outputs
 from davinci.pipeline.single import MappingResult, run_mapping
 from davinci.pipeline.team import TeamResult, run_team_mapping, scans_to_filter
 from davinci.slam.config import MODES, SlamConfig
-from davinci.store.hdfs import HdfsUnavailableError
 
 MIN_MAP_SIDE_M = 5.0
 """A fixed map smaller than a room is a mistake (cells taken for metres), not a request."""
@@ -134,6 +131,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         default=defaults.beam_skip,
         help="beams skipped between two scored while scan matching (faster; weights use all)",
     )
+    parser.add_argument(
+        "--sparse-halvings",
+        type=int,
+        default=defaults.sparse_halvings,
+        help="the scan matcher's last this many step halvings score every second beam "
+        "(default %(default)s)",
+    )
     parser.set_defaults(func=run)
 
 
@@ -150,6 +154,7 @@ def run(args: argparse.Namespace) -> int:
             scan_matching=not args.no_scan_matching,
             odometry_calibration=not args.no_odometry_calibration,
             beam_skip=args.beam_skip,
+            sparse_halvings=args.sparse_halvings,
             alphas=tuple(args.odometry_noise),
         )
     except ValueError as error:
@@ -178,12 +183,12 @@ def run(args: argparse.Namespace) -> int:
         paths = writer(args.output, result)
         if hasattr(backend, "publish"):  # hadoop: the outputs also go to HDFS
             paths["hdfs"] = backend.publish(args.output)
-    except (HadoopError, HdfsUnavailableError) as error:
-        print(f"davinci map: {error}", file=sys.stderr)
-        return 1
     except ValueError as error:  # bad inputs, or a team that cannot be put into one map
         print(f"davinci map: {error}", file=sys.stderr)
         return 2
+    except cluster_errors() as error:
+        print(f"davinci map: {error}", file=sys.stderr)
+        return 1
     for line in summary(result) if isinstance(result, MappingResult) else team_summary(result):
         print(line)
     for name, path in paths.items():
@@ -195,6 +200,16 @@ def run(args: argparse.Namespace) -> int:
             f"end {1e3 * end['wall']:.1f} ms wall, {1e3 * end['cpu']:.1f} ms CPU"
         )
     return 0
+
+
+def cluster_errors() -> tuple[type[Exception], ...]:
+    """The Hadoop and HDFS errors the command reports. An except clause evaluates it only when
+    an error reaches it, so a local run never imports the cluster and store modules (some 45 ms
+    of start-up)."""
+    from davinci.hadoop.errors import HadoopError
+    from davinci.store.hdfs import HdfsUnavailableError
+
+    return (HadoopError, HdfsUnavailableError)
 
 
 def announce_application(application) -> None:
@@ -260,11 +275,19 @@ def open_batches(
     opener = opener or open_scan_stream
     streams = []
     for path in inputs:
-        local_bag = path.endswith(".bag") and "://" not in path
-        robots = [robot] if robot or not local_bag else bag_robots(path) or [None]
-        streams += [opener(path, robot=name) for name in robots]
+        streams += [opener(path, robot=name) for name in robots_to_read(path, robot)]
     if len(streams) > 1:
         for number, stream in enumerate(streams, start=1):
             if not str(stream.source).endswith(".bag"):
                 stream.robot = f"robot{number}"
     return streams
+
+
+def robots_to_read(path: str, robot: str | None) -> list[str | None]:
+    """``[robot]`` if one is picked or ``path`` is no local bag, else the bag's robot namespaces
+    (``[None]`` if it has none)."""
+    if robot or not path.endswith(".bag") or "://" in path:
+        return [robot]
+    from davinci.io.bag import bag_robots  # rosbags' type store takes 70 ms: for bags only
+
+    return bag_robots(path) or [None]
