@@ -4,6 +4,7 @@ import json
 import subprocess
 
 import numpy as np
+import pytest
 from testpaths import INTEL_LOG
 
 from davinci.io import open_scan_stream
@@ -135,13 +136,17 @@ def test_davinci_map_refuses_a_size_under_a_room_and_says_it_is_in_cells(tmp_pat
     assert not (tmp_path / "out").exists()
 
 
-def test_davinci_map_rejects_a_negative_beam_skip(tmp_path):
+@pytest.mark.parametrize(
+    ("option", "value", "named"),
+    [("--beam-skip", "-1", "beam_skip"), ("--sparse-halvings", "6", "sparse_halvings")],
+)
+def test_davinci_map_rejects_matcher_options_out_of_range(tmp_path, option, value, named):
     done = subprocess.run(
-        ["davinci", "map", str(INTEL_LOG), "-o", str(tmp_path), "--beam-skip", "-1"],
+        ["davinci", "map", str(INTEL_LOG), "-o", str(tmp_path), option, value],
         capture_output=True,
         text=True,
     )
-    assert done.returncode == 2 and "beam_skip" in done.stderr
+    assert done.returncode == 2 and named in done.stderr
 
 
 def test_davinci_map_rejects_a_negative_odometry_noise(tmp_path):
@@ -166,11 +171,13 @@ def test_davinci_map_rejects_a_negative_odometry_noise(tmp_path):
 
 def test_a_single_robot_davinci_map_loads_no_team_planning_or_hadoop_code(tmp_path):
     """Start-up is part of every run's wall time: registration (scipy.ndimage), team fusion
-    (GTSAM, scipy.spatial), planning and Hadoop are for other commands and team builds."""
+    (GTSAM, scipy.spatial), planning and Hadoop are for other commands and team builds, the
+    bag reader (rosbags' type store) for bags, the store and HDFS for the server."""
     log = tmp_path / "intel-head.clf"
     write_carmen(log, open_scan_stream(INTEL_LOG)[:10])
     unused = ["gtsam", "scipy.ndimage", "scipy.spatial", "scipy.stats", "davinci.registration"]
-    unused += ["davinci.team.fusion", "davinci.planning", "davinci.hadoop.lifecycle", "tornado"]
+    unused += ["davinci.team.fusion", "davinci.planning", "davinci.hadoop", "tornado"]
+    unused += ["rosbags", "davinci.io.bag", "davinci.store"]
     script = (
         "import sys; from davinci.cli import main; "
         f"code = main(['map', {str(log)!r}, '-o', {str(tmp_path / 'out')!r}, '--particles', '2']); "
