@@ -26,6 +26,7 @@ KERNEL, OCCUPIED_ABOVE, SIGMA = 1, 0, 0.005
 PARAMS = np.array([KERNEL, OCCUPIED_ABOVE, SIGMA, 0.075, -0.5])
 STEPS = np.array([0.05, 0.05])
 REFINEMENTS = 5
+NEVER_SPARSE = REFINEMENTS + 1
 
 
 @pytest.fixture(scope="module")
@@ -123,9 +124,17 @@ def test_the_beams_are_ordered_in_runs_of_neighbours_lowest_first():
     assert sums == sorted(sums) and len(runs) == 23
 
 
-def climb_scoring_every_candidate(intel, start, revisits):
-    """GMapping's optimize as the scan matcher runs it, every candidate scored in full;
-    ``revisits`` counts the candidates the climb had scored before, to the bit."""
+def every_second_beam(intel):
+    """``intel`` with every second of its beams."""
+    table, tiles, lattice, pose, hits, directions = intel
+    sparse = [np.ascontiguousarray(beams[::2]) for beams in (hits, directions)]
+    return table, tiles, lattice, pose, *sparse
+
+
+def climb_scoring_every_candidate(intel, start, revisits, sparse_from=NEVER_SPARSE):
+    """GMapping's optimize as the scan matcher runs it, every candidate scored in full, from
+    step halving ``sparse_from`` on with every second beam; ``revisits`` counts the candidates
+    the climb had scored before, to the bit."""
     current, current_score = start.copy(), full_score(intel, start)
     scored = {tuple(current)}
     linear, angular = STEPS
@@ -134,6 +143,9 @@ def climb_scoring_every_candidate(intel, start, revisits):
         if best_score >= current_score:
             refinement += 1
             linear, angular = linear * 0.5, angular * 0.5
+            if refinement == sparse_from:
+                intel = every_second_beam(intel)
+                current_score, scored = full_score(intel, current), {tuple(current)}
         best_score, best_candidate, taken = current_score, current.copy(), -1
         for move in range(6):
             if move == came_back:
@@ -152,17 +164,50 @@ def climb_scoring_every_candidate(intel, start, revisits):
     return current, current_score
 
 
+def climb(intel, start, sparse_from):
+    """The scan matcher's hill climb from ``start``: (matched pose, score)."""
+    table, tiles, lattice, _, hits, directions = intel
+    sparse = every_second_beam(intel)[4:]
+    return hill_climb(
+        table,
+        tiles,
+        lattice,
+        start,
+        np.zeros(3),
+        hits,
+        directions,
+        PARAMS,
+        STEPS,
+        REFINEMENTS,
+        sparse_from,
+        *sparse,
+    )
+
+
 def test_the_hill_climb_ends_where_scoring_every_candidate_in_full_does(intel):
-    table, tiles, lattice, pose, hits, directions = intel
+    pose = intel[3]
     rng = np.random.default_rng(2)
     moved, revisits = 0, [0]
     for start in pose + rng.normal(0.0, [0.08, 0.08, 0.04], (12, 3)):
-        matched, score = hill_climb(
-            table, tiles, lattice, start, np.zeros(3), hits, directions, PARAMS, STEPS, REFINEMENTS
-        )
+        matched, score = climb(intel, start, NEVER_SPARSE)
         expected, expected_score = climb_scoring_every_candidate(intel, start, revisits)
         np.testing.assert_array_equal(matched, expected)
         assert score == expected_score
         moved += int(np.hypot(*(matched[:2] - start[:2])) > 0.02)
     assert moved >= 6  # the climbs did go somewhere
     assert revisits[0] > 0  # and came back to poses scored before, which the matcher skips
+
+
+def test_the_last_halvings_on_every_second_beam_end_where_scoring_those_in_full_does(intel):
+    """From halving 4 of 5 on the climb scores every second beam (SlamConfig.sparse_halvings
+    2): the same climb to the bit as scoring every candidate on them in full."""
+    pose, beams = intel[3], len(intel[4])
+    rng = np.random.default_rng(5)
+    differ = 0
+    for start in pose + rng.normal(0.0, [0.08, 0.08, 0.04], (12, 3)):
+        matched, score = climb(intel, start, 4)
+        expected, expected_score = climb_scoring_every_candidate(intel, start, [0], 4)
+        np.testing.assert_array_equal(matched, expected)
+        assert score == expected_score <= (beams + 1) // 2  # a score of the sparse beams
+        differ += not np.array_equal(matched, climb(intel, start, NEVER_SPARSE)[0])
+    assert differ > 0  # and the sparse beams did end some climbs elsewhere

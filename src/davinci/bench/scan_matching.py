@@ -57,11 +57,7 @@ def kept_states(particles: int = PARTICLES, states_at: tuple[int, ...] = STATES_
                     np.array(island.geometry.to_list()),
                     starts,
                     mapper.laser_offset,
-                    hits,
-                    directions,
-                    mapper.match_params,
-                    mapper.steps,
-                    config.refinements,
+                    *mapper.match_arguments(hits, directions),
                 )
             )
     return states

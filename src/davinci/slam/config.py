@@ -87,6 +87,8 @@ class SlamConfig:
     13 % of the matcher's scores, but fewer lost accuracy: 4 kept Intel's 30-particle seeds 0-9
     (ATE 0.057-0.092 m) but took the 100-particle run to ATE 0.40 m (0.069 m with 5), 3 lost
     seed 8 (ATE 0.133 m), 2 the rotations (0.53-0.56 deg; docs/slam.md)."""
+    sparse_halvings: int = 0
+    """The last this many step halvings of the hill climb score every second beam only."""
     kernel_size: int = 1
     match_sigma: float = 0.005
     """m^2 in the matcher's exp(-d^2 / sigma) per beam. GMapping's 0.05 m^2 is nearly flat over a
@@ -115,6 +117,11 @@ class SlamConfig:
                 raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}")
         if len(self.alphas) != 4 or min(self.alphas) < 0:
             raise ValueError(f"alphas must be 4 variances >= 0, got {self.alphas}")
+        if not 0 <= self.sparse_halvings <= self.refinements:
+            raise ValueError(
+                f"sparse_halvings must be in [0, refinements = {self.refinements}], "
+                f"got {self.sparse_halvings}"
+            )
         if self.beam_skip < 0:
             raise ValueError(f"beam_skip must be >= 0, got {self.beam_skip}")
         if not 0 < self.no_return_range <= self.range_cap:

@@ -220,7 +220,7 @@ class IslandFilter:
             scan.ranges, scan.angles, self.max_range, config.range_cap, config.beam_skip
         )
         matched, scores = self._over_particles(
-            match_particles, hits, directions, self.match_params, self.steps, config.refinements
+            match_particles, *self.match_arguments(hits, directions)
         )
         if config.proposal_sigma_xy > 0 or config.proposal_sigma_theta > 0:
             spread = np.array([config.proposal_sigma_xy] * 2 + [config.proposal_sigma_theta])
@@ -228,6 +228,21 @@ class IslandFilter:
         accepted = scores > 0.0
         island.poses[accepted] = matched[accepted]
         island.poses[:, 2] = wrap_angle(island.poses[:, 2])
+
+    def match_arguments(self, hits: np.ndarray, directions: np.ndarray) -> tuple:
+        """``match_particles``' arguments after the maps, poses and laser offset, for a scan's
+        usable beams: the climb's steps, and every second beam for its last halvings."""
+        config = self.config
+        return (
+            hits,
+            directions,
+            self.match_params,
+            self.steps,
+            config.refinements,
+            config.refinements + 1 - config.sparse_halvings,
+            np.ascontiguousarray(hits[::2]),
+            np.ascontiguousarray(directions[::2]),
+        )
 
     def _parts(self) -> list[slice]:
         """The particles in ``threads`` contiguous slices (fewer if there are fewer particles)."""

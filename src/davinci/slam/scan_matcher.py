@@ -96,9 +96,27 @@ def _scored_before(pose, scored, count):
 
 @njit(cache=True)
 def hill_climb(
-    table, tiles, lattice, start, laser_offset, hits, directions, params, steps, refinements
+    table,
+    tiles,
+    lattice,
+    start,
+    laser_offset,
+    hits,
+    directions,
+    params,
+    steps,
+    refinements,
+    sparse_from,
+    sparse_hits,
+    sparse_directions,
 ):
     """Best pose found from ``start`` and its match score (Grisetti's ScanMatcher::optimize).
+
+    From step halving ``sparse_from`` on (> ``refinements``: never) the climb scores the beams
+    ``sparse_hits`` / ``sparse_directions`` instead (a subset, such as every second beam): the
+    large steps choose the basin on every beam, the last few millimetres need fewer. The pose is
+    then scored again on them, and the poses scored before are forgotten (their scores were on
+    the other beams); the returned score is on the beams of the last step.
 
     A candidate is scored against the best score so far, and given up as soon as it cannot beat
     it, its beams scored in ascending order of their terms at the pose it is a step from. A
@@ -141,6 +159,27 @@ def hill_climb(
             refinement += 1
             linear *= 0.5
             angular *= 0.5
+            if refinement == sparse_from:
+                hits, directions = sparse_hits, sparse_directions
+                beams = hits.shape[0]
+                current_terms, best_terms, terms = np.empty(beams), np.empty(beams), np.empty(beams)
+                current_score = _match_score(
+                    table,
+                    tiles,
+                    lattice,
+                    current,
+                    laser_offset,
+                    hits,
+                    directions,
+                    params,
+                    laser,
+                    -math.inf,
+                    np.arange(beams),
+                    current_terms,
+                )
+                order = _lowest_first(current_terms, BEAM_RUN, np.empty(beams, np.int64))
+                scored[0] = current
+                scored_count = 1
         best_score = current_score
         best_candidate[:] = current
         taken = -1
@@ -184,7 +223,19 @@ def hill_climb(
 
 @njit(cache=True, nogil=True)
 def match_particles(
-    tables, tiles, lattice, poses, laser_offset, hits, directions, params, steps, refinements
+    tables,
+    tiles,
+    lattice,
+    poses,
+    laser_offset,
+    hits,
+    directions,
+    params,
+    steps,
+    refinements,
+    sparse_from,
+    sparse_hits,
+    sparse_directions,
 ):
     """Hill-climb every particle against its own map; returns (matched poses, match scores)."""
     count = poses.shape[0]
@@ -202,6 +253,9 @@ def match_particles(
             params,
             steps,
             refinements,
+            sparse_from,
+            sparse_hits,
+            sparse_directions,
         )
     return matched, scores
 
