@@ -20,7 +20,7 @@ from davinci.slam.likelihood_field import (
     usable_beams,
 )
 from davinci.slam.raycast import laser_poses_of
-from davinci.slam.scan_matcher import _lowest_first, hill_climb
+from davinci.slam.scan_matcher import _lowest_first, match_particles
 
 KERNEL, OCCUPIED_ABOVE, SIGMA = 1, 0, 0.005
 PARAMS = np.array([KERNEL, OCCUPIED_ABOVE, SIGMA, 0.075, -0.5])
@@ -165,14 +165,14 @@ def climb_scoring_every_candidate(intel, start, revisits, sparse_from=NEVER_SPAR
 
 
 def climb(intel, start, sparse_from):
-    """The scan matcher's hill climb from ``start``: (matched pose, score)."""
+    """The scan matcher's climb from ``start`` (match_particles on one particle): (matched
+    pose, score)."""
     table, tiles, lattice, _, hits, directions = intel
-    sparse = every_second_beam(intel)[4:]
-    return hill_climb(
-        table,
+    matched, scores = match_particles(
+        table[None],
         tiles,
         lattice,
-        start,
+        start[None],
         np.zeros(3),
         hits,
         directions,
@@ -180,8 +180,8 @@ def climb(intel, start, sparse_from):
         STEPS,
         REFINEMENTS,
         sparse_from,
-        *sparse,
     )
+    return matched[0], scores[0]
 
 
 def test_the_hill_climb_ends_where_scoring_every_candidate_in_full_does(intel):

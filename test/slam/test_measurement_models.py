@@ -78,9 +78,6 @@ def test_hill_climbing_recovers_the_true_pose_from_an_odometry_error(room):
             PARAMS,
             np.array([0.05, 0.05]),
             5,
-            6,  # no halving on fewer beams
-            hits,
-            directions,
         )
         assert np.hypot(*(matched[:2] - TRUE_POSE[:2])) < 0.015
         assert abs(matched[2] - TRUE_POSE[2]) < 0.005
@@ -120,9 +117,6 @@ def test_noisy_walls_do_not_pull_the_match_towards_the_robot():
             np.array([1, 0, 0.005, 0.075, -0.5]),
             np.array([0.05, 0.05]),
             5,
-            6,  # no halving on fewer beams
-            hits,
-            directions,
         )
         errors.append(matched - pose)
     bias = np.mean(errors, axis=0)

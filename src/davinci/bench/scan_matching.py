@@ -57,7 +57,12 @@ def kept_states(particles: int = PARTICLES, states_at: tuple[int, ...] = STATES_
                     np.array(island.geometry.to_list()),
                     starts,
                     mapper.laser_offset,
-                    *mapper.match_arguments(hits, directions),
+                    hits,
+                    directions,
+                    mapper.match_params,
+                    mapper.steps,
+                    config.refinements,
+                    config.sparse_from,
                 )
             )
     return states

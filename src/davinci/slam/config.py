@@ -88,7 +88,9 @@ class SlamConfig:
     (ATE 0.057-0.092 m) but took the 100-particle run to ATE 0.40 m (0.069 m with 5), 3 lost
     seed 8 (ATE 0.133 m), 2 the rotations (0.53-0.56 deg; docs/slam.md)."""
     sparse_halvings: int = 0
-    """The last this many step halvings of the hill climb score every second beam only."""
+    """The last this many step halvings of the hill climb score every second beam only. The last
+    2 cut the matcher's time by 10 %, the last 3 by 20 %, but both lost accuracy on the suite
+    (Intel semi-real seed 0 ATE 0.047 -> 0.09 m; docs/slam.md, session 6), so none by default."""
     kernel_size: int = 1
     match_sigma: float = 0.005
     """m^2 in the matcher's exp(-d^2 / sigma) per beam. GMapping's 0.05 m^2 is nearly flat over a
@@ -138,6 +140,11 @@ class SlamConfig:
     def island_count(self) -> int:
         """Map tasks per pass: one per particle in faithful mode, else ``tasks`` (<= particles)."""
         return self.particles if self.mode == "faithful" else min(self.tasks, self.particles)
+
+    @property
+    def sparse_from(self) -> int:
+        """The hill climb's first step halving on every second beam (refinements + 1: none)."""
+        return self.refinements + 1 - self.sparse_halvings
 
     @property
     def pass_count(self) -> int:

@@ -209,18 +209,26 @@ class IslandFilter:
             scan.ranges, scan.angles, self.max_range, config.range_cap, 0
         )
         if config.scan_matching:
-            self._match(scan)
+            self._match(scan, hits, directions)
         return self._over_particles(weigh_particles, hits, directions, self.match_params)
 
-    def _match(self, scan: Scan) -> None:
+    def _match(self, scan: Scan, hits: np.ndarray, directions: np.ndarray) -> None:
         """Move each particle to its scan-matched pose (the proposal's mode); a particle whose
-        scan matches nothing (GMapping's minimumScore 0) keeps its motion sample."""
+        scan matches nothing (GMapping's minimumScore 0) keeps its motion sample. ``hits``,
+        ``directions``: the scan's usable beams, all of them (usable_beams' skip 0)."""
         island, config = self.island, self.config
-        hits, directions = usable_beams(
-            scan.ranges, scan.angles, self.max_range, config.range_cap, config.beam_skip
-        )
+        if config.beam_skip:
+            hits, directions = usable_beams(
+                scan.ranges, scan.angles, self.max_range, config.range_cap, config.beam_skip
+            )
         matched, scores = self._over_particles(
-            match_particles, *self.match_arguments(hits, directions)
+            match_particles,
+            hits,
+            directions,
+            self.match_params,
+            self.steps,
+            config.refinements,
+            config.sparse_from,
         )
         if config.proposal_sigma_xy > 0 or config.proposal_sigma_theta > 0:
             spread = np.array([config.proposal_sigma_xy] * 2 + [config.proposal_sigma_theta])
@@ -228,21 +236,6 @@ class IslandFilter:
         accepted = scores > 0.0
         island.poses[accepted] = matched[accepted]
         island.poses[:, 2] = wrap_angle(island.poses[:, 2])
-
-    def match_arguments(self, hits: np.ndarray, directions: np.ndarray) -> tuple:
-        """``match_particles``' arguments after the maps, poses and laser offset, for a scan's
-        usable beams: the climb's steps, and every second beam for its last halvings."""
-        config = self.config
-        return (
-            hits,
-            directions,
-            self.match_params,
-            self.steps,
-            config.refinements,
-            config.refinements + 1 - config.sparse_halvings,
-            np.ascontiguousarray(hits[::2]),
-            np.ascontiguousarray(directions[::2]),
-        )
 
     def _parts(self) -> list[slice]:
         """The particles in ``threads`` contiguous slices (fewer if there are fewer particles)."""

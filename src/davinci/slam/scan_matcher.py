@@ -96,27 +96,9 @@ def _scored_before(pose, scored, count):
 
 @njit(cache=True)
 def hill_climb(
-    table,
-    tiles,
-    lattice,
-    start,
-    laser_offset,
-    hits,
-    directions,
-    params,
-    steps,
-    refinements,
-    sparse_from,
-    sparse_hits,
-    sparse_directions,
+    table, tiles, lattice, start, laser_offset, hits, directions, params, steps, refinements
 ):
     """Best pose found from ``start`` and its match score (Grisetti's ScanMatcher::optimize).
-
-    From step halving ``sparse_from`` on (> ``refinements``: never) the climb scores the beams
-    ``sparse_hits`` / ``sparse_directions`` instead (a subset, such as every second beam): the
-    large steps choose the basin on every beam, the last few millimetres need fewer. The pose is
-    then scored again on them, and the poses scored before are forgotten (their scores were on
-    the other beams); the returned score is on the beams of the last step.
 
     A candidate is scored against the best score so far, and given up as soon as it cannot beat
     it, its beams scored in ascending order of their terms at the pose it is a step from. A
@@ -159,27 +141,6 @@ def hill_climb(
             refinement += 1
             linear *= 0.5
             angular *= 0.5
-            if refinement == sparse_from:
-                hits, directions = sparse_hits, sparse_directions
-                beams = hits.shape[0]
-                current_terms, best_terms, terms = np.empty(beams), np.empty(beams), np.empty(beams)
-                current_score = _match_score(
-                    table,
-                    tiles,
-                    lattice,
-                    current,
-                    laser_offset,
-                    hits,
-                    directions,
-                    params,
-                    laser,
-                    -math.inf,
-                    np.arange(beams),
-                    current_terms,
-                )
-                order = _lowest_first(current_terms, BEAM_RUN, np.empty(beams, np.int64))
-                scored[0] = current
-                scored_count = 1
         best_score = current_score
         best_candidate[:] = current
         taken = -1
@@ -234,28 +195,60 @@ def match_particles(
     steps,
     refinements,
     sparse_from,
-    sparse_hits,
-    sparse_directions,
 ):
-    """Hill-climb every particle against its own map; returns (matched poses, match scores)."""
+    """Hill-climb every particle against its own map; returns (matched poses, match scores).
+
+    From step halving ``sparse_from`` on (> ``refinements``: never) the climbs score every
+    second beam: a climb on all beams up to the halving before, then one on every second beam
+    from its pose with the steps of halving ``sparse_from``, which is the same as switching the
+    beams there (its pose scored again on them, the poses scored before forgotten); the score is
+    then on those beams.
+    """
     count = poses.shape[0]
     matched = np.empty_like(poses)
     scores = np.empty(count)
+    sparse_hits = np.ascontiguousarray(hits[::2])
+    sparse_directions = np.ascontiguousarray(directions[::2])
+    sparse_steps = steps * 0.5 ** min(sparse_from, refinements)  # powers of 2: exact
     for particle in range(count):
-        matched[particle], scores[particle] = hill_climb(
-            tables[particle],
+        table, start = tables[particle], poses[particle]
+        if sparse_from > refinements:
+            matched[particle], scores[particle] = hill_climb(
+                table,
+                tiles,
+                lattice,
+                start,
+                laser_offset,
+                hits,
+                directions,
+                params,
+                steps,
+                refinements,
+            )
+            continue
+        coarse, _ = hill_climb(
+            table,
             tiles,
             lattice,
-            poses[particle],
+            start,
             laser_offset,
             hits,
             directions,
             params,
             steps,
-            refinements,
-            sparse_from,
+            sparse_from - 1,
+        )
+        matched[particle], scores[particle] = hill_climb(
+            table,
+            tiles,
+            lattice,
+            coarse,
+            laser_offset,
             sparse_hits,
             sparse_directions,
+            params,
+            sparse_steps,
+            refinements - sparse_from,
         )
     return matched, scores
 
