@@ -89,8 +89,9 @@ class SlamConfig:
     seed 8 (ATE 0.133 m), 2 the rotations (0.53-0.56 deg; docs/slam.md)."""
     sparse_halvings: int = 0
     """The last this many step halvings of the hill climb score every second beam only. The last
-    2 cut the matcher's time by 10 %, the last 3 by 20 %, but both lost accuracy on the suite
-    (Intel semi-real seed 0 ATE 0.047 -> 0.09 m; docs/slam.md, session 6), so none by default."""
+    2 cut the matcher's time by 11 %, the last 3 by 20 %, but both lost accuracy: with 3 the
+    suite passed 33 of 40 runs against 35, Intel semi-real relations 0.019 -> 0.026 m (median of
+    5 seeds); with 2 Intel seed 0 failed (docs/slam.md, session 6). So none by default."""
     kernel_size: int = 1
     match_sigma: float = 0.005
     """m^2 in the matcher's exp(-d^2 / sigma) per beam. GMapping's 0.05 m^2 is nearly flat over a

@@ -211,45 +211,32 @@ def match_particles(
     sparse_directions = np.ascontiguousarray(directions[::2])
     sparse_steps = steps * 0.5 ** min(sparse_from, refinements)  # powers of 2: exact
     for particle in range(count):
-        table, start = tables[particle], poses[particle]
-        if sparse_from > refinements:
-            matched[particle], scores[particle] = hill_climb(
-                table,
-                tiles,
-                lattice,
-                start,
-                laser_offset,
-                hits,
-                directions,
-                params,
-                steps,
-                refinements,
-            )
-            continue
-        coarse, _ = hill_climb(
-            table,
+        pose, score = hill_climb(
+            tables[particle],
             tiles,
             lattice,
-            start,
+            poses[particle],
             laser_offset,
             hits,
             directions,
             params,
             steps,
-            sparse_from - 1,
+            min(sparse_from - 1, refinements),
         )
-        matched[particle], scores[particle] = hill_climb(
-            table,
-            tiles,
-            lattice,
-            coarse,
-            laser_offset,
-            sparse_hits,
-            sparse_directions,
-            params,
-            sparse_steps,
-            refinements - sparse_from,
-        )
+        if sparse_from <= refinements:
+            pose, score = hill_climb(
+                tables[particle],
+                tiles,
+                lattice,
+                pose,
+                laser_offset,
+                sparse_hits,
+                sparse_directions,
+                params,
+                sparse_steps,
+                refinements - sparse_from,
+            )
+        matched[particle], scores[particle] = pose, score
     return matched, scores
 
 
