@@ -199,19 +199,35 @@ def match_particles(
     """Hill-climb every particle against its own map; returns (matched poses, match scores).
 
     From step halving ``sparse_from`` on (> ``refinements``: never) the climbs score every
-    second beam: a climb on all beams up to the halving before, then one on every second beam
-    from its pose with the steps of halving ``sparse_from``, which is the same as switching the
-    beams there (its pose scored again on them, the poses scored before forgotten); the score is
-    then on those beams.
+    second beam: climbs on all beams up to the halving before, then on every second beam from
+    their poses with the steps of halving ``sparse_from``, which is the same as switching the
+    beams there (the pose scored again on them, the poses scored before forgotten); the scores
+    are then on those beams.
     """
+    first = min(sparse_from - 1, refinements)
+    poses, scores = _climbs(
+        tables, tiles, lattice, poses, laser_offset, hits, directions, params, steps, first
+    )
+    if sparse_from > refinements:
+        return poses, scores
+    hits, directions = np.ascontiguousarray(hits[::2]), np.ascontiguousarray(directions[::2])
+    steps = steps * 0.5**sparse_from  # powers of 2: the halvings' steps to the bit
+    rest = refinements - sparse_from
+    return _climbs(
+        tables, tiles, lattice, poses, laser_offset, hits, directions, params, steps, rest
+    )
+
+
+@njit(cache=True, nogil=True)
+def _climbs(
+    tables, tiles, lattice, poses, laser_offset, hits, directions, params, steps, refinements
+):
+    """hill_climb from each of ``poses`` on its own map: (matched poses, match scores)."""
     count = poses.shape[0]
     matched = np.empty_like(poses)
     scores = np.empty(count)
-    sparse_hits = np.ascontiguousarray(hits[::2])
-    sparse_directions = np.ascontiguousarray(directions[::2])
-    sparse_steps = steps * 0.5 ** min(sparse_from, refinements)  # powers of 2: exact
     for particle in range(count):
-        pose, score = hill_climb(
+        matched[particle], scores[particle] = hill_climb(
             tables[particle],
             tiles,
             lattice,
@@ -221,22 +237,8 @@ def match_particles(
             directions,
             params,
             steps,
-            min(sparse_from - 1, refinements),
+            refinements,
         )
-        if sparse_from <= refinements:
-            pose, score = hill_climb(
-                tables[particle],
-                tiles,
-                lattice,
-                pose,
-                laser_offset,
-                sparse_hits,
-                sparse_directions,
-                params,
-                sparse_steps,
-                refinements - sparse_from,
-            )
-        matched[particle], scores[particle] = pose, score
     return matched, scores
 
 
