@@ -56,6 +56,7 @@ def test_both_systems_ran_and_were_scored(results: list, suite_folder: Path) -> 
             assert math.isfinite(score.ate) and 0 < score.ate < LOOSE_ATE
             assert 0 < score.trans < LOOSE_ATE and 0 < score.rot < 10
             assert score.wall > 0 and score.cpu > 0 and score.memory > 10
+            assert abs(score.scale_error) < 0.1  # the similarity fit of a sane path
             assert not score.cached
         # Both were scored on the same relations.
         assert result.project.relations == result.gmapping.relations > 5
@@ -66,6 +67,7 @@ def test_both_systems_ran_and_were_scored(results: list, suite_folder: Path) -> 
     assert len(read_trajectory(gm_path)) == SCANS
     table = summary_table(load_results(suite_folder / "out" / "results.json"))
     assert table.count("\n") == 3 and "| rooms | 120 | 1 |" in table
+    assert table.count(" % / ") == 2  # both systems' median scale errors, per case
 
 
 def test_a_rerun_reuses_the_cached_log_and_gmapping(results: list, suite_folder: Path) -> None:

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from testpaths import INTEL_LOG, INTEL_REFERENCE
 
-from davinci.eval import align_rigid_2d, ate_rmse
+from davinci.eval import align_rigid_2d, ate_rmse, similarity_scale
 from davinci.io import open_scan_stream
 from davinci.io.trajectory import read_trajectory
 
@@ -61,6 +61,22 @@ def test_alignment_has_no_scale() -> None:
     trajectory = np.array([[0.0, -1.0, 0.0, 0.0], [1.0, 1.0, 0.0, 0.0]])
     reference = np.array([[0.0, -2.0, 0.0, 0.0], [1.0, 2.0, 0.0, 0.0]])
     assert ate_rmse(trajectory, reference).rmse == pytest.approx(1.0)
+
+
+def test_similarity_scale_finds_a_shrunk_trajectory(reference: np.ndarray) -> None:
+    """A path 0.3 % too small (about a point off its centre), then rotated and shifted: the
+    similarity fit's scale says so, to the rounding; a rigidly moved path has scale 1."""
+    shrunk = reference.copy()
+    shrunk[:, 1:3] = (reference[:, 1:3] - (4.0, -2.0)) * 0.997
+    moved = rigidly_moved(shrunk, 1.5, -3.0, 0.7)
+    assert similarity_scale(moved, reference) == pytest.approx(1 / 0.997, abs=1e-12)
+    assert similarity_scale(rigidly_moved(reference, 1.5, -3.0, 0.7), reference) == (
+        pytest.approx(1.0, abs=1e-12)
+    )
+    # Noise on the positions does not bias it by more than its own size allows.
+    noisy = moved.copy()
+    noisy[:, 1:3] += np.random.default_rng(0).normal(0, 0.05, (len(moved), 2))
+    assert similarity_scale(noisy, reference) == pytest.approx(1 / 0.997, abs=5e-4)
 
 
 def test_raw_odometry_is_far_off_even_after_alignment(reference: np.ndarray) -> None:

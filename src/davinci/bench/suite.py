@@ -37,7 +37,7 @@ from tqdm import tqdm
 from davinci.bench import gmapping
 from davinci.bench.slam import DATASETS, INTEL_LOG, davinci_command, run_measured
 from davinci.bench.truth_relations import ground_truth_relations, write_relations
-from davinci.eval import ate_rmse, load_relations, relation_errors
+from davinci.eval import ate_rmse, load_relations, relation_errors, similarity_scale
 from davinci.eval.poses import match_stamps
 from davinci.io import open_scan_stream
 from davinci.io.carmen import DEFAULT_MAX_RANGE, write_carmen
@@ -259,10 +259,14 @@ class Score:
     """Peak total PSS of the process tree, MiB."""
     cached: bool = False
     """True when GMapping's figures come from an earlier run (not measured in this one)."""
+    scale_error: float = math.nan
+    """The similarity fit's scale of the path onto the truth, less 1: > 0, the map came out that
+    fraction too small (docs/slam.md, "Why the maps came out small"); NaN in older results."""
 
     @classmethod
     def of(cls, trajectory: np.ndarray, data: CaseData, measured: dict) -> Score:
-        ate = ate_rmse(trajectory, read_trajectory(data.truth))
+        truth = read_trajectory(data.truth)
+        ate = ate_rmse(trajectory, truth)
         relations = relation_errors(trajectory, load_relations(data.relations))
         return cls(
             ate.rmse,
@@ -272,6 +276,7 @@ class Score:
             measured["wall"],
             measured["cpu"],
             measured["total_memory"],
+            scale_error=similarity_scale(trajectory, truth) - 1,
         )
 
 
@@ -454,21 +459,29 @@ def summary_row(name: str, results: Sequence[Result]) -> str:
         cells += [_median_worst([s.ate for s in theirs]), _relations(theirs),
                   f"{statistics.median(walls):.2f}", f"{statistics.median(cpus):.2f}",
                   f"{max(s.memory for s in ours):.0f} / {max(s.memory for s in theirs):.0f}",
+                  f"{_median_percent(ours)} / {_median_percent(theirs)}",
                   f"{held}/{len(results)} {'yes' if held == len(results) else 'NO'}"]  # fmt: skip
     else:
-        cells += ["-"] * 6
+        cells += ["-"] * 7
     return "| " + " | ".join(cells) + " |"
 
 
 SUMMARY_HEADER = (
     "| case | scans | seeds | ATE m median / worst | relations median / worst "
     "| GMapping ATE m median / worst | GMapping relations median / worst | wall ratio "
-    "| CPU ratio | peak MiB project / GMapping | target met (seeds) |\n" + "|---" * 11 + "|"
+    "| CPU ratio | peak MiB project / GMapping | map scale error median project / GMapping "
+    "| target met (seeds) |\n" + "|---" * 12 + "|"
 )
 
 
 def _median_worst(values: Sequence[float]) -> str:
     return f"{statistics.median(values):.3f} / {max(values):.3f}"
+
+
+def _median_percent(scores: Sequence[Score]) -> str:
+    """The median scale error in per cent (> 0: maps too small); '-' for results without it."""
+    errors = [s.scale_error for s in scores if math.isfinite(s.scale_error)]
+    return f"{100 * statistics.median(errors):+.2f} %" if errors else "-"
 
 
 def _relations(scores: Sequence[Score]) -> str:

@@ -1,6 +1,6 @@
 """Trajectory accuracy: the Kümmerle et al. 2009 relation metric and absolute trajectory error."""
 
-from davinci.eval.ate import AteScore, align_rigid_2d, ate_rmse
+from davinci.eval.ate import AteScore, align_rigid_2d, ate_rmse, similarity_scale
 from davinci.eval.relations import RelationScore, load_relations, relation_errors
 
 __all__ = [
@@ -10,4 +10,5 @@ __all__ = [
     "ate_rmse",
     "load_relations",
     "relation_errors",
+    "similarity_scale",
 ]

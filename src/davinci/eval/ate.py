@@ -3,7 +3,8 @@
 A SLAM trajectory lives in its own frame (where the robot started), so it is first moved onto the
 reference by the rotation and translation that minimise the summed squared position error, the
 closed form of Horn (1987) / Umeyama (1991) without scale, then scored by the root mean square of
-the remaining position errors.
+the remaining position errors. :func:`similarity_scale` is the scale of the same fit with scale
+(Umeyama 1991): how much too small (> 1) or too large (< 1) the trajectory came out as a whole.
 """
 
 from __future__ import annotations
@@ -69,6 +70,38 @@ def ate_rmse(
     ``tolerance`` seconds away; unpaired poses are counted in ``skipped``. Headings are not scored.
     Raises ValueError with fewer than two pairs, since one pair does not fix a rotation.
     """
+    points, targets = _paired_positions(trajectory, reference, tolerance)
+    count = len(points)
+    x, y, theta = align_rigid_2d(points, targets)
+    cos, sin = np.cos(theta), np.sin(theta)
+    aligned = points @ np.array([[cos, sin], [-sin, cos]]) + (x, y)
+    rmse = float(np.sqrt(np.mean(np.sum((aligned - targets) ** 2, axis=1))))
+    return AteScore(
+        rmse=rmse, count=count, skipped=len(trajectory) - count, alignment=(x, y, theta)
+    )
+
+
+def similarity_scale(
+    trajectory: np.ndarray, reference: np.ndarray, *, tolerance: float = DEFAULT_STAMP_TOLERANCE
+) -> float:
+    """The scale s of the similarity transform ``reference ~ s R(theta) p + t`` that best lays the
+    (N, 4) ``trajectory``'s positions onto the reference's (paired as in :func:`ate_rmse`).
+
+    s > 1: the trajectory (and the map drawn along it) came out too small. In 2-D Umeyama's
+    (1991) solution is ``s = hypot(sum p . q, sum p x q) / sum |p|^2`` for the centred positions
+    p and their partners q (the rotation is that of :func:`align_rigid_2d`).
+    """
+    points, targets = _paired_positions(trajectory, reference, tolerance)
+    p, q = points - points.mean(axis=0), targets - targets.mean(axis=0)
+    cross = np.sum(p[:, 0] * q[:, 1] - p[:, 1] * q[:, 0])
+    return float(np.hypot(np.sum(p * q), cross) / np.sum(p * p))
+
+
+def _paired_positions(
+    trajectory: np.ndarray, reference: np.ndarray, tolerance: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """(K, 2) trajectory positions and their reference partners (nearest stamp within
+    ``tolerance``); ValueError with fewer than two pairs, since one pair does not fix a rotation."""
     trajectory = validate_trajectory(trajectory)
     reference = validate_trajectory(reference, "reference")
     partner = match_stamps(trajectory[:, 0], reference[:, 0], tolerance)
@@ -79,12 +112,4 @@ def ate_rmse(
             f"only {count} of {len(trajectory)} trajectory poses have a reference pose within "
             f"{tolerance} s; the alignment needs at least 2"
         )
-    points = trajectory[paired, 1:3]
-    targets = reference[partner[paired], 1:3]
-    x, y, theta = align_rigid_2d(points, targets)
-    cos, sin = np.cos(theta), np.sin(theta)
-    aligned = points @ np.array([[cos, sin], [-sin, cos]]) + (x, y)
-    rmse = float(np.sqrt(np.mean(np.sum((aligned - targets) ** 2, axis=1))))
-    return AteScore(
-        rmse=rmse, count=count, skipped=len(trajectory) - count, alignment=(x, y, theta)
-    )
+    return trajectory[paired, 1:3], reference[partner[paired], 1:3]
