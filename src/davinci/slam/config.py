@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import asdict, dataclass, fields, replace
 from typing import Any
 
@@ -104,15 +103,6 @@ class SlamConfig:
     likelihood_sigma: float = 0.075
     null_log_likelihood: float = -0.5
     observation_gain: float = 3.0
-    independent_beam_angle: float = math.radians(1.0)
-    """Radians between beams that count as independent in a scan's weight; a denser laser's
-    log-likelihood is scaled by its beam spacing over this (resampling.independent_beam_fraction;
-    0: every beam counts, Table 6.3 as printed). The beams' product (Probabilistic Robotics eq.
-    6.2) ignores that neighbouring beams hit the same surface; the book's remedy is to score a
-    subset of them, and GMapping's ogain (``observation_gain``) flattens the rest, fitted to 1 deg
-    SICK scans like Intel's. fr079's 0.5 deg laser made each weight the square of a 1 deg one:
-    its filter resampled 40-46 times in 1198 scans and kept one lineage from half the run on;
-    counted at 1 deg, 24 times and 2-3 lineages at half the run (docs/slam.md, Session 6)."""
 
     resample_threshold: float = 0.5
     """Resample when N_eff < resample_threshold * N (Doucet's adaptive resampling)."""
@@ -131,10 +121,6 @@ class SlamConfig:
             raise ValueError(
                 f"no_return_range must be in (0, range_cap = {self.range_cap}] m, "
                 f"got {self.no_return_range}"
-            )
-        if self.independent_beam_angle < 0:
-            raise ValueError(
-                f"independent_beam_angle must be >= 0 rad, got {self.independent_beam_angle}"
             )
         if self.resolution <= 0:
             raise ValueError(f"resolution must be > 0 m, got {self.resolution}")

@@ -28,7 +28,6 @@ from davinci.slam.raycast import laser_poses_of, ray_buffer, scan_extent
 from davinci.slam.resampling import (
     copy_plan,
     effective_sample_size,
-    independent_beam_fraction,
     low_variance_resample,
     normalized_weights,
 )
@@ -211,10 +210,7 @@ class IslandFilter:
         )
         if config.scan_matching:
             self._match(scan)
-        log_likelihoods = self._over_particles(weigh_particles, hits, directions, self.match_params)
-        return log_likelihoods * independent_beam_fraction(
-            scan.angles, config.independent_beam_angle
-        )
+        return self._over_particles(weigh_particles, hits, directions, self.match_params)
 
     def _match(self, scan: Scan) -> None:
         """Move each particle to its scan-matched pose (the proposal's mode); a particle whose

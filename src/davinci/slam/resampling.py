@@ -15,21 +15,6 @@ def normalized_weights(log_weights: np.ndarray, gain: float = 1.0) -> np.ndarray
     return shifted / shifted.sum()
 
 
-def independent_beam_fraction(angles: np.ndarray, independent_angle: float) -> float:
-    """The share of a scan's beams that its weight counts as independent measurements.
-
-    The likelihood multiplies the beams' probabilities as if they were independent (Probabilistic
-    Robotics eq. 6.2), so a laser with twice the beams over the same view makes each weight the
-    square of the other's, though neighbouring endpoints then lie within one cell of each other
-    and tell the same about the pose. Beams closer than ``independent_angle`` (radians; 0: every
-    beam independent) count as that fraction of one: min(1, beam spacing / independent_angle).
-    """
-    if independent_angle <= 0 or len(angles) < 2:
-        return 1.0
-    spacing = float(np.median(np.abs(np.diff(angles))))
-    return min(1.0, spacing / independent_angle)
-
-
 def effective_sample_size(weights: np.ndarray) -> float:
     """N_eff = 1 / sum w_i^2 of normalised weights (Probabilistic Robotics Sec. 4.3.4)."""
     return float(1.0 / np.sum(np.square(weights)))
