@@ -70,6 +70,10 @@ def test_davinci_map_writes_map_server_files_trajectory_png_and_report(tmp_path)
     assert learnt != {"distance_scale": 1.0, "turn_scale": 1.0, "heading_drift_rad_per_m": 0.0}
     assert {"mapping", "load", "write"} <= set(report["wall_seconds"])
     assert "resample_count" in report and "peak_rss_mib" in report
+    # Distinct ancestors of the selected island's 2 particles a quarter, half, three quarters in.
+    assert [scan for scan, _ in report["lineages"]] == [9, 19, 29]
+    assert all(1 <= count <= 2 for _, count in report["lineages"])
+    assert "lineages (selected island): " in done.stdout
     per_scan = report["seconds_per_scan"]
     assert min(per_scan["start"]["cpu"], per_scan["end"]["wall"]) > 0
     start_ms = f"start {1e3 * per_scan['start']['wall']:.1f} ms wall"

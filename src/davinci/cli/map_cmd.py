@@ -218,6 +218,9 @@ def summary(result: MappingResult) -> list[str]:
             f"N_eff (selected island): last {neff[-1]:.1f}, mean {sum(neff) / len(neff):.1f}, "
             f"min {min(neff):.1f}"
         )
+    if report["lineages"]:
+        counts = ", ".join(f"{count} at scan {scan}" for scan, count in report["lineages"])
+        lines.append(f"lineages (selected island): {counts}")
     lines.append(
         f"map: {geometry.width}x{geometry.height} cells at {geometry.resolution} m/cell "
         f"({geometry.width * geometry.resolution:.1f} m x "

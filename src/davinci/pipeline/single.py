@@ -95,6 +95,7 @@ def run_mapping(
         "resample_count": sum(i["resample_count"] for p in passes for i in p["islands"]),
         "neff_history": [[i["neff_history"] for i in p["islands"]] for p in passes],
         "selected": {k: passes[-1][k] for k in ("island", "particle", "accumulated")},
+        "lineages": passes[-1]["islands"][passes[-1]["island"]]["lineages"],
         "odometry_calibration": dict(
             zip(
                 ("distance_scale", "turn_scale", "heading_drift_rad_per_m"),

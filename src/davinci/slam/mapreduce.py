@@ -14,9 +14,10 @@ Records (see :mod:`davinci.slam.records`):
   calibration (12,)`` (the maps as tile tables into the tiles they use, see davinci.slam.tiles;
   the island's odometry calibration, davinci.slam.odometry_calibration, which island i of the
   next pass continues).
-- ``island``: meta as the task plus ``resample_count, neff_history, odometry_calibration
-  [distance scale, turn scale, heading drift rad/m], filter_seconds, seconds_per_scan``
-  (davinci.slam.scan_clock); arrays
+- ``island``: meta as the task plus ``resample_count, neff_history, lineages`` ([scan, distinct
+  ancestors of the island's particles there] at LINEAGE_FRACTIONS of the path),
+  ``odometry_calibration [distance scale, turn scale, heading drift rad/m], filter_seconds,
+  seconds_per_scan`` (davinci.slam.scan_clock); arrays
   ``poses log_weights accumulated geometry last_odom calibration`` for all K particles, and
   ``tables``, ``tiles`` and ``trajectories`` for all of them if another pass follows, else only
   for the island's best.
@@ -155,6 +156,17 @@ def run_map_task(
     return run_island(meta, island, scans, rng, final, progress, threads)
 
 
+LINEAGE_FRACTIONS = (0.25, 0.5, 0.75)
+"""Where along the path an island record counts its particles' distinct ancestors."""
+
+
+def lineage_counts(paths: ParticlePaths) -> list[list[int]]:
+    """[scan, distinct ancestors there] at LINEAGE_FRACTIONS of ``paths``: how far back the
+    filter still holds more than one hypothesis of the path (a loop closure needs them)."""
+    scans = [int(fraction * (len(paths) - 1)) for fraction in LINEAGE_FRACTIONS]
+    return [[scan, paths.lineages(scan)] for scan in scans] if len(paths) else []
+
+
 def run_island(
     meta: dict[str, Any],
     island: Island,
@@ -186,6 +198,7 @@ def run_island(
         kept=keep.tolist(),
         resample_count=island.resample_count,
         neff_history=island.neff_history,
+        lineages=lineage_counts(island.trajectories),
         odometry_calibration=island.calibration.estimate.tolist(),
         filter_seconds=time.perf_counter() - began,
         seconds_per_scan=clock.summary(),
@@ -280,7 +293,7 @@ def rank_islands(records: list[bytes]) -> tuple[list[Summary], int, int]:
 
 
 def island_stats(summaries: list[Summary]) -> list[dict[str, Any]]:
-    """What the report shows of each island: particles, resamplings, N_eff, the odometry
+    """What the report shows of each island: particles, resamplings, N_eff, lineages, the odometry
     calibration learnt, filter time and seconds per scan at the start and the end."""
     return [
         {
@@ -288,6 +301,7 @@ def island_stats(summaries: list[Summary]) -> list[dict[str, Any]]:
             "particles": len(arrays["accumulated"]),
             "resample_count": meta["resample_count"],
             "neff_history": meta["neff_history"],
+            "lineages": meta["lineages"],
             "odometry_calibration": meta["odometry_calibration"],
             "filter_seconds": meta["filter_seconds"],
             "seconds_per_scan": meta["seconds_per_scan"],

@@ -62,6 +62,17 @@ class ParticlePaths:
         tails = self._tails[particles, : self._tail_length]
         return np.concatenate([np.broadcast_to(head, (len(tails), *head.shape)), tails], axis=1)
 
+    def lineages(self, index: int) -> int:
+        """How many distinct ancestors the particles have at pose ``index``, i.e. how many of that
+        scan's particles still have descendants: resampling copies whole paths, so particles of
+        one lineage agree on its poses, and poses drawn apart differ. One means the filter has
+        kept a single hypothesis of everything before ``index`` (depletion)."""
+        if not 0 <= index < len(self):
+            raise IndexError(f"pose {index} of paths {len(self)} long")
+        if index < self._head_length:
+            return 1
+        return len(np.unique(self._tails[:, index - self._head_length], axis=0))
+
     def _fold(self) -> None:
         """Move the poses at the start of the tails that all particles agree on to the head."""
         tails = self._tails[:, : self._tail_length]
