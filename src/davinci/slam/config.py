@@ -105,7 +105,10 @@ class SlamConfig:
     observation_gain: float = 3.0
 
     resample_threshold: float = 0.5
-    """Resample when N_eff < resample_threshold * N (Doucet's adaptive resampling)."""
+    """Resample when N_eff < resample_threshold * N (Doucet et al. 2000's adaptive resampling;
+    N/2 as in Grisetti et al. 2007, Sec. IV-B, and GMapping), with low variance (Table 4.4).
+    0.3 resampled a third less often on Intel semi-real but kept no more lineages and lost ATE on
+    all five seeds (summed 0.335 -> 0.415 m; docs/slam.md, Session 6)."""
 
     def __post_init__(self) -> None:
         if self.mode not in MODES:
