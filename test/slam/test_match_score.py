@@ -180,6 +180,8 @@ def climb(intel, start, sparse_from):
         STEPS,
         REFINEMENTS,
         sparse_from,
+        0,
+        1,
     )
     return matched[0], scores[0]
 

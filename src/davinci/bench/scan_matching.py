@@ -63,6 +63,8 @@ def kept_states(particles: int = PARTICLES, states_at: tuple[int, ...] = STATES_
                     mapper.steps,
                     config.refinements,
                     config.sparse_from,
+                    config.irls_halvings,
+                    config.irls_iterations,
                 )
             )
     return states

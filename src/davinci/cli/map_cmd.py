@@ -138,6 +138,19 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="the scan matcher's last this many step halvings score every second beam "
         "(default %(default)s)",
     )
+    parser.add_argument(
+        "--irls-halvings",
+        type=int,
+        default=defaults.irls_halvings,
+        help="the scan matcher's last this many step halvings replaced by IRLS steps "
+        "(weighted Procrustes on the match score; default %(default)s)",
+    )
+    parser.add_argument(
+        "--irls-iterations",
+        type=int,
+        default=defaults.irls_iterations,
+        help="at most this many candidate poses scored by the IRLS steps (default %(default)s)",
+    )
     parser.set_defaults(func=run)
 
 
@@ -155,6 +168,8 @@ def run(args: argparse.Namespace) -> int:
             odometry_calibration=not args.no_odometry_calibration,
             beam_skip=args.beam_skip,
             sparse_halvings=args.sparse_halvings,
+            irls_halvings=args.irls_halvings,
+            irls_iterations=args.irls_iterations,
             alphas=tuple(args.odometry_noise),
         )
     except ValueError as error:

@@ -92,6 +92,14 @@ class SlamConfig:
     2 cut the matcher's time by 11 %, the last 3 by 20 %, but both lost accuracy: with 3 the
     suite passed 33 of 40 runs against 35, Intel semi-real relations 0.019 -> 0.026 m (median of
     5 seeds); with 2 Intel seed 0 failed (docs/slam.md, session 6). So none by default."""
+    irls_halvings: int = 0
+    """The last this many step halvings of the hill climb replaced by up to ``irls_iterations``
+    iteratively reweighted least-squares steps on the same score (scan_matcher.irls_refine:
+    weighted Procrustes to each beam's nearest mean hit, weights exp(-d^2 / sigma), a step kept
+    only if it raises the score). Off by default (docs/slam.md, "Against GMapping")."""
+    irls_iterations: int = 5
+    """At most this many candidate poses scored by those IRLS steps (an over-relaxed step, or
+    a backed-off one after a rejection, is one each)."""
     kernel_size: int = 1
     match_sigma: float = 0.005
     """m^2 in the matcher's exp(-d^2 / sigma) per beam. GMapping's 0.05 m^2 is nearly flat over a
@@ -127,6 +135,18 @@ class SlamConfig:
             raise ValueError(
                 f"sparse_halvings must be in [0, refinements = {self.refinements}], "
                 f"got {self.sparse_halvings}"
+            )
+        if not 0 <= self.irls_halvings <= self.refinements:
+            raise ValueError(
+                f"irls_halvings must be in [0, refinements = {self.refinements}], "
+                f"got {self.irls_halvings}"
+            )
+        if self.irls_iterations < 1:
+            raise ValueError(f"irls_iterations must be >= 1, got {self.irls_iterations}")
+        if self.irls_halvings and self.sparse_halvings:
+            raise ValueError(
+                "irls_halvings and sparse_halvings both replace the climb's last halvings: "
+                f"set one of them, got {self.irls_halvings} and {self.sparse_halvings}"
             )
         if self.beam_skip < 0:
             raise ValueError(f"beam_skip must be >= 0, got {self.beam_skip}")

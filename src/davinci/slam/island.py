@@ -229,6 +229,8 @@ class IslandFilter:
             self.steps,
             config.refinements,
             config.sparse_from,
+            config.irls_halvings,
+            config.irls_iterations,
         )
         if config.proposal_sigma_xy > 0 or config.proposal_sigma_theta > 0:
             spread = np.array([config.proposal_sigma_xy] * 2 + [config.proposal_sigma_theta])

@@ -80,16 +80,17 @@ def scan_frame(
 
 
 @njit(cache=True, inline="always")
-def _nearest_obstacle_sq(
+def _nearest_mean_hit(
     frame: tuple,
     hits: np.ndarray,
     directions: np.ndarray,
     beam: int,
     kernel: int,
     occupied_above: int,
-) -> float:
-    """Squared distance from ``beam``'s endpoint to the nearest obstacle it hits in the window
-    round it, inf if none (``frame``: scan_frame's).
+) -> tuple[float, float, float, float, float]:
+    """(squared distance, endpoint x, y, mean hit x, y): ``beam``'s endpoint in the world and
+    the mean hit of the nearest obstacle it hits in the window round it (``frame``:
+    scan_frame's); the distance inf and the mean hit the endpoint itself if there is none.
 
     Inlined (numba IR); the frame comes as scalars, read once per scan, not once per beam.
     """
@@ -103,7 +104,7 @@ def _nearest_obstacle_sq(
     hit_row = math.floor((hy - origin_y) / resolution)
     free_column = math.floor((hx - free_back * dx - origin_x) / resolution) - hit_column
     free_row = math.floor((hy - free_back * dy - origin_y) / resolution) - hit_row
-    best = math.inf
+    best, mean_x, mean_y = math.inf, hx, hy
     for row in range(max(hit_row - kernel, 0), min(hit_row + kernel + 1, height)):
         for column in range(max(hit_column - kernel, 0), min(hit_column + kernel + 1, width)):
             cell = cell_start(table_cells, tile_columns, row, column)
@@ -125,8 +126,31 @@ def _nearest_obstacle_sq(
             if cells[cell + HIT_COUNT] > 0:
                 cx += cells[cell + HIT_X] * hit_scale
                 cy += cells[cell + HIT_Y] * hit_scale
-            best = min(best, cx * cx + cy * cy)
-    return best
+            squared = cx * cx + cy * cy
+            if squared < best:
+                mean_x, mean_y = hx + cx, hy + cy
+            best = min(best, squared)  # apart from the if: no cost where the mean goes unused
+    return best, hx, hy, mean_x, mean_y
+
+
+@njit(cache=True, inline="always")
+def _nearest_obstacle_sq(
+    frame: tuple,
+    hits: np.ndarray,
+    directions: np.ndarray,
+    beam: int,
+    kernel: int,
+    occupied_above: int,
+) -> float:
+    """Squared distance from ``beam``'s endpoint to the nearest obstacle it hits in the window
+    round it, inf if none (_nearest_mean_hit's)."""
+    return _nearest_mean_hit(frame, hits, directions, beam, kernel, occupied_above)[0]
+
+
+@njit(cache=True, inline="always")
+def _match_term(squared_distance: float, sigma: float) -> float:
+    """A beam's term of the match score, exp(-d^2 / sigma); 0 if no obstacle was found."""
+    return math.exp(-squared_distance / sigma) if squared_distance < math.inf else 0.0
 
 
 @njit(cache=True)
@@ -152,7 +176,7 @@ def likelihood_field_score(
     for beam in range(hits.shape[0]):
         best = _nearest_obstacle_sq(frame, hits, directions, beam, kernel, occupied_above)
         if best < math.inf:
-            score += math.exp(-best / sigma)
+            score += _match_term(best, sigma)
             log_likelihood -= best / likelihood_sigma
             found_count += 1
         else:
@@ -189,7 +213,7 @@ def match_score(
     for index in range(beams):
         beam = order[index]
         best = _nearest_obstacle_sq(frame, hits, directions, beam, kernel, occupied_above)
-        term = math.exp(-best / sigma) if best < math.inf else 0.0
+        term = _match_term(best, sigma)
         terms[beam] = term
         so_far += term
         if so_far + (beams - 1 - index) < give_up_below:
@@ -197,4 +221,30 @@ def match_score(
     score = 0.0
     for beam in range(beams):
         score += terms[beam]
+    return score
+
+
+@njit(cache=True)
+def nearest_mean_hits(
+    frame: tuple,
+    hits: np.ndarray,
+    directions: np.ndarray,
+    kernel: int,
+    occupied_above: int,
+    sigma: float,
+    points: np.ndarray,
+    means: np.ndarray,
+    weights: np.ndarray,
+) -> float:
+    """match_score of the scan in ``frame`` (to the bit, never given up), leaving per beam its
+    endpoint in the world in ``points``, the mean hit of its nearest obstacle in ``means``
+    (both (n, 2)) and its term exp(-d^2 / sigma) in ``weights``: the correspondences and
+    weights of one IRLS step on the score (scan_matcher.irls_refine)."""
+    score = 0.0
+    for beam in range(hits.shape[0]):
+        best, points[beam, 0], points[beam, 1], means[beam, 0], means[beam, 1] = _nearest_mean_hit(
+            frame, hits, directions, beam, kernel, occupied_above
+        )
+        weights[beam] = _match_term(best, sigma)
+        score += weights[beam]
     return score

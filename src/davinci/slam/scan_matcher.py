@@ -5,7 +5,8 @@ From the pose drawn from the motion model, a steepest-ascent hill climb over the
 are halved, ``refinements`` times (Grisetti et al. 2007, Sec. IV; GMapping lstep/astep/iterations).
 The matched pose is the mode of the improved proposal p(x_t | m, z_t, x_{t-1}, u_t).
 The score is the likelihood field's (davinci.slam.likelihood_field): per beam, the nearest
-obstacle seen from free space, measured to its mean hit.
+obstacle seen from free space, measured to its mean hit. Optionally the last halvings are
+replaced by a few iteratively reweighted least-squares steps on the same score (irls_refine).
 """
 
 from __future__ import annotations
@@ -15,7 +16,12 @@ import math
 import numpy as np
 from numba import njit
 
-from davinci.slam.likelihood_field import likelihood_field_score, match_score, scan_frame
+from davinci.slam.likelihood_field import (
+    likelihood_field_score,
+    match_score,
+    nearest_mean_hits,
+    scan_frame,
+)
 
 
 @njit(cache=True)
@@ -195,6 +201,8 @@ def match_particles(
     steps,
     refinements,
     sparse_from,
+    irls_halvings,
+    irls_iterations,
 ):
     """Hill-climb every particle against its own map; returns (matched poses, match scores).
 
@@ -202,20 +210,47 @@ def match_particles(
     second beam: climbs on all beams up to the halving before, then on every second beam from
     their poses with the steps of halving ``sparse_from``, which is the same as switching the
     beams there (the pose scored again on them, the poses scored before forgotten); the scores
-    are then on those beams.
+    are then on those beams. With ``irls_halvings`` > 0 the climbs stop that many halvings
+    short of ``refinements`` and irls_refine takes up to ``irls_iterations`` steps from their
+    poses (SlamConfig keeps the two options apart).
     """
-    first = min(sparse_from - 1, refinements)
+    climbed = refinements - irls_halvings
+    first = min(sparse_from - 1, climbed)
     poses, scores = _climbs(
         tables, tiles, lattice, poses, laser_offset, hits, directions, params, steps, first
     )
-    if sparse_from > refinements:
+    if sparse_from <= climbed:
+        sparse_hits = np.ascontiguousarray(hits[::2])
+        sparse_directions = np.ascontiguousarray(directions[::2])
+        steps = steps * 0.5**sparse_from  # powers of 2: the halvings' steps to the bit
+        rest = climbed - sparse_from
+        poses, scores = _climbs(
+            tables,
+            tiles,
+            lattice,
+            poses,
+            laser_offset,
+            sparse_hits,
+            sparse_directions,
+            params,
+            steps,
+            rest,
+        )
+    if irls_halvings == 0:
         return poses, scores
-    hits, directions = np.ascontiguousarray(hits[::2]), np.ascontiguousarray(directions[::2])
-    steps = steps * 0.5**sparse_from  # powers of 2: the halvings' steps to the bit
-    rest = refinements - sparse_from
-    return _climbs(
-        tables, tiles, lattice, poses, laser_offset, hits, directions, params, steps, rest
-    )
+    for particle in range(poses.shape[0]):
+        poses[particle], scores[particle] = irls_refine(
+            tables[particle],
+            tiles,
+            lattice,
+            poses[particle],
+            laser_offset,
+            hits,
+            directions,
+            params,
+            irls_iterations,
+        )
+    return poses, scores
 
 
 @njit(cache=True, nogil=True)
@@ -240,6 +275,121 @@ def _climbs(
             refinements,
         )
     return matched, scores
+
+
+IRLS_MIN_STEP_M = 0.0005
+IRLS_MIN_STEP_RAD = math.radians(0.02)
+"""irls_refine stops at a step shorter than both, well below the full climb's last steps (1.6
+mm, 0.09 deg)."""
+IRLS_OVER_RELAXATION = 2.0
+"""irls_refine first tries this multiple of the least-squares step (then half of it, and so on).
+The plain step maximises a lower bound of the score whose curvature, 1 / sigma per beam, is
+the score's at its peak and more than it elsewhere, so it undershoots. On the kernel bench's
+Intel states (davinci.bench.scan_matching), from the climb's third halving, up to 3 steps of
+1.0, 1.6 and 2.0 times reached a mean score of 141.23, 141.36 and 141.36, up to 5 steps
+141.37, 141.41 and 141.46 (the full climb's five halvings: 141.44)."""
+
+
+@njit(cache=True)
+def weighted_procrustes(
+    points: np.ndarray, means: np.ndarray, weights: np.ndarray
+) -> tuple[float, float, float]:
+    """(rotation, tx, ty): the rigid motion R, t minimising sum_i w_i |R p_i + t - m_i|^2.
+
+    Closed form in 2-D (Umeyama 1991 without the scale; Besl & McKay's ICP step, weighted):
+    with the weighted centroids p_bar, m_bar and p'_i = p_i - p_bar, m'_i = m_i - m_bar,
+    the angle is atan2(sum w (p'_x m'_y - p'_y m'_x), sum w (p'_x m'_x + p'_y m'_y)) and
+    t = m_bar - R p_bar. No weight at all: no motion.
+    """
+    total = weights.sum()
+    if total <= 0.0:
+        return 0.0, 0.0, 0.0
+    point_x = (weights * points[:, 0]).sum() / total
+    point_y = (weights * points[:, 1]).sum() / total
+    mean_x = (weights * means[:, 0]).sum() / total
+    mean_y = (weights * means[:, 1]).sum() / total
+    cross = dot = 0.0
+    for beam in range(weights.shape[0]):
+        px, py = points[beam, 0] - point_x, points[beam, 1] - point_y
+        mx, my = means[beam, 0] - mean_x, means[beam, 1] - mean_y
+        cross += weights[beam] * (px * my - py * mx)
+        dot += weights[beam] * (px * mx + py * my)
+    rotation = math.atan2(cross, dot)
+    cos, sin = math.cos(rotation), math.sin(rotation)
+    return (
+        rotation,
+        mean_x - (cos * point_x - sin * point_y),
+        mean_y - (sin * point_x + cos * point_y),
+    )
+
+
+@njit(cache=True)
+def irls_refine(table, tiles, lattice, start, laser_offset, hits, directions, params, iterations):
+    """Pose from ``start`` after up to ``iterations`` scored IRLS steps on the match score, and
+    its match score (hill_climb's contract: match_score's at the pose, to the bit).
+
+    The score S(x) = sum_i exp(-d_i(x)^2 / sigma) (Probabilistic Robotics Table 6.3's
+    likelihood field; d_i from beam i's endpoint p_i to the mean hit m_i of its nearest
+    obstacle seen from free space) is stationary where sum_i w_i d_i grad d_i = 0, with
+    w_i = exp(-d_i^2 / sigma). With the correspondences m_i and the weights held, that is the
+    weighted least-squares problem min sum_i w_i |R p_i + t - m_i|^2, solved in closed form
+    (weighted_procrustes); since exp(-u / sigma) is convex in u, its solution raises a lower
+    bound of S (the Gauss-Newton / IRLS view of the climb's objective). The rigid motion moves
+    the robot pose in the world frame (the laser moves with the robot, so the laser pose moves
+    by the same R, t). Each step first tries IRLS_OVER_RELAXATION times the least-squares step
+    and is kept only if its score beats the current one, else half of it is tried, and so on:
+    the result never scores below ``start``. It stops after ``iterations`` scored candidates
+    or at a step shorter than IRLS_MIN_STEP_M and IRLS_MIN_STEP_RAD.
+    """
+    beams = hits.shape[0]
+    kernel, occupied_above, sigma = int(params[0]), int(params[1]), params[2]
+    points, means, weights = np.empty((beams, 2)), np.empty((beams, 2)), np.empty(beams)
+    laser = np.empty(3)
+    current = start.copy()
+    current_score = nearest_mean_hits(
+        scan_frame(table, tiles, lattice, _laser_pose(current, laser_offset, laser)),
+        hits,
+        directions,
+        kernel,
+        occupied_above,
+        sigma,
+        points,
+        means,
+        weights,
+    )
+    candidate = np.empty(3)
+    rotation, tx, ty = weighted_procrustes(points, means, weights)
+    fraction = IRLS_OVER_RELAXATION
+    for _ in range(iterations):
+        cos, sin = math.cos(rotation), math.sin(rotation)
+        step_x = fraction * (cos * current[0] - sin * current[1] + tx - current[0])
+        step_y = fraction * (sin * current[0] + cos * current[1] + ty - current[1])
+        if math.hypot(step_x, step_y) < IRLS_MIN_STEP_M and abs(fraction * rotation) < (
+            IRLS_MIN_STEP_RAD
+        ):
+            break
+        candidate[0] = current[0] + step_x
+        candidate[1] = current[1] + step_y
+        candidate[2] = current[2] + fraction * rotation
+        score = nearest_mean_hits(  # and the correspondences at the candidate, for the next step
+            scan_frame(table, tiles, lattice, _laser_pose(candidate, laser_offset, laser)),
+            hits,
+            directions,
+            kernel,
+            occupied_above,
+            sigma,
+            points,
+            means,
+            weights,
+        )
+        if score > current_score:
+            current[:] = candidate
+            current_score = score
+            rotation, tx, ty = weighted_procrustes(points, means, weights)
+            fraction = IRLS_OVER_RELAXATION
+        else:  # back off along the same step (its correspondences are the current pose's)
+            fraction *= 0.5
+    return current, current_score
 
 
 @njit(cache=True, nogil=True)
