@@ -142,7 +142,12 @@ def test_davinci_map_refuses_a_size_under_a_room_and_says_it_is_in_cells(tmp_pat
 
 @pytest.mark.parametrize(
     ("option", "value", "named"),
-    [("--beam-skip", "-1", "beam_skip"), ("--sparse-halvings", "6", "sparse_halvings")],
+    [
+        ("--beam-skip", "-1", "beam_skip"),
+        ("--sparse-halvings", "6", "sparse_halvings"),
+        ("--irls-halvings", "6", "irls_halvings"),
+        ("--irls-iterations", "0", "irls_iterations"),
+    ],
 )
 def test_davinci_map_rejects_matcher_options_out_of_range(tmp_path, option, value, named):
     done = subprocess.run(
