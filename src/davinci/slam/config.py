@@ -96,7 +96,9 @@ class SlamConfig:
     """The last this many step halvings of the hill climb replaced by up to ``irls_iterations``
     iteratively reweighted least-squares steps on the same score (scan_matcher.irls_refine:
     weighted Procrustes to each beam's nearest mean hit, weights exp(-d^2 / sigma), a step kept
-    only if it raises the score). Off by default (docs/slam.md, "Against GMapping")."""
+    only if it raises the score). 2 cut a run's CPU by 22 %, 1 by 6 %, but neither kept the
+    accuracy: the suite passed 33 and 34 of 40 runs against 35, Intel seed 0 lost both times
+    (docs/slam.md, "Against GMapping", session 7). So none by default."""
     irls_iterations: int = 5
     """At most this many candidate poses scored by those IRLS steps (an over-relaxed step, or
     a backed-off one after a rejection, is one each)."""

@@ -281,13 +281,13 @@ IRLS_MIN_STEP_M = 0.0005
 IRLS_MIN_STEP_RAD = math.radians(0.02)
 """irls_refine stops at a step shorter than both, well below the full climb's last steps (1.6
 mm, 0.09 deg)."""
-IRLS_OVER_RELAXATION = 2.0
-"""irls_refine first tries this multiple of the least-squares step (then half of it, and so on).
-The plain step maximises a lower bound of the score whose curvature, 1 / sigma per beam, is
-the score's at its peak and more than it elsewhere, so it undershoots. On the kernel bench's
-Intel states (davinci.bench.scan_matching), from the climb's third halving, up to 3 steps of
-1.0, 1.6 and 2.0 times reached a mean score of 141.23, 141.36 and 141.36, up to 5 steps
-141.37, 141.41 and 141.46 (the full climb's five halvings: 141.44)."""
+IRLS_OVER_RELAXATION = 1.0
+"""The multiple of the least-squares step irls_refine tries first (then half of it, and so on).
+The plain step maximises a lower bound of the score whose curvature, 1 / sigma per beam, is the
+score's at its peak and more than it elsewhere, so it undershoots: from the climb's third
+halving, up to 5 steps doubled first reached a mean score of 141.45 on the kernel bench's Intel
+states, plain ones 141.33 (the full climb 141.44), but on the suite the doubled steps did worse,
+6.42 m summed ATE against 4.63 m (docs/slam.md, "Against GMapping", session 7)."""
 
 
 @njit(cache=True)
