@@ -56,7 +56,7 @@ def usable_beams(
 def scan_frame(
     table: np.ndarray, tiles: np.ndarray, lattice: np.ndarray, laser_pose: np.ndarray
 ) -> tuple:
-    """What _nearest_obstacle_sq reads of the map and the pose: the map's flat views (one index
+    """What _nearest_mean_hit reads of the map and the pose: the map's flat views (one index
     per cell instead of four, which numba checks each for wraparound: ``tiles`` and ``table``
     flat, the table's columns), the laser x, y, cos, sin of its heading, grid origin x, y,
     resolution, width, height, the free-space step back and the hit offsets' scale in metres."""
@@ -134,20 +134,6 @@ def _nearest_mean_hit(
 
 
 @njit(cache=True, inline="always")
-def _nearest_obstacle_sq(
-    frame: tuple,
-    hits: np.ndarray,
-    directions: np.ndarray,
-    beam: int,
-    kernel: int,
-    occupied_above: int,
-) -> float:
-    """Squared distance from ``beam``'s endpoint to the nearest obstacle it hits in the window
-    round it, inf if none (_nearest_mean_hit's)."""
-    return _nearest_mean_hit(frame, hits, directions, beam, kernel, occupied_above)[0]
-
-
-@njit(cache=True, inline="always")
 def _match_term(squared_distance: float, sigma: float) -> float:
     """A beam's term of the match score, exp(-d^2 / sigma); 0 if no obstacle was found."""
     return math.exp(-squared_distance / sigma) if squared_distance < math.inf else 0.0
@@ -174,7 +160,7 @@ def likelihood_field_score(
     log_likelihood = 0.0
     found_count = 0
     for beam in range(hits.shape[0]):
-        best = _nearest_obstacle_sq(frame, hits, directions, beam, kernel, occupied_above)
+        best = _nearest_mean_hit(frame, hits, directions, beam, kernel, occupied_above)[0]
         if best < math.inf:
             score += _match_term(best, sigma)
             log_likelihood -= best / likelihood_sigma
@@ -212,7 +198,7 @@ def match_score(
     so_far = 0.0
     for index in range(beams):
         beam = order[index]
-        best = _nearest_obstacle_sq(frame, hits, directions, beam, kernel, occupied_above)
+        best = _nearest_mean_hit(frame, hits, directions, beam, kernel, occupied_above)[0]
         term = _match_term(best, sigma)
         terms[beam] = term
         so_far += term
