@@ -22,6 +22,7 @@ BENCHMARKS = [
     "davinci.bench.reliability",
     "davinci.bench.large_log",
     "davinci.bench.suite",
+    "davinci.bench.revisits",
 ]
 """Modules with ``run() -> str`` (a markdown section starting ``## Title``); other areas add theirs
 here."""
