@@ -73,4 +73,19 @@ def test_trajectory_of_another_log_is_a_clear_error(tmp_path: Path) -> None:
 def test_nothing_to_score_against_is_a_usage_error() -> None:
     result = davinci_eval(INTEL_REFERENCE)
     assert result.returncode == 2
-    assert "give --relations, --reference or both" in result.stderr
+    assert "give --relations, --reference, --scans or several" in result.stderr
+
+
+def test_scans_score_a_path_against_its_own_scans_without_ground_truth() -> None:
+    result = davinci_eval(INTEL_REFERENCE, "--scans", INTEL_LOG)
+    assert result.returncode == 0, result.stderr
+    assert "revisits    " in result.stdout
+    assert "median distance      10.4 mm" in result.stdout  # GMapping's path for this log
+    odometry = json.loads(davinci_eval(INTEL_LOG, "--scans", INTEL_LOG, "--json").stdout)
+    assert odometry["revisits"]["median"] > 0.05  # raw odometry: tens of metres of drift
+
+
+def test_scans_of_a_missing_log_are_named(tmp_path: Path) -> None:
+    result = davinci_eval(INTEL_REFERENCE, "--scans", tmp_path / "none.clf")
+    assert result.returncode != 0
+    assert "none.clf" in result.stderr

@@ -1,4 +1,6 @@
-"""``davinci eval TRAJECTORY``: how accurate a trajectory is, by the relation metric and by ATE."""
+"""``davinci eval TRAJECTORY``: how accurate a trajectory is, by the relation metric and by ATE,
+and, with no ground truth at all, how well it agrees with its own scans where the robot came
+back."""
 
 from __future__ import annotations
 
@@ -7,12 +9,14 @@ import json
 import math
 import sys
 from collections.abc import Callable
+from dataclasses import asdict
 from pathlib import Path
 
 import numpy as np
 
 from davinci.eval import AteScore, RelationScore, ate_rmse, load_relations, relation_errors
 from davinci.eval.poses import DEFAULT_STAMP_TOLERANCE
+from davinci.eval.revisits import REACH, RevisitScore, revisit_score
 from davinci.io import DataError, open_scan_stream
 from davinci.io.trajectory import read_trajectory
 
@@ -40,6 +44,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--relations", help="relations file (t1 t2 x y z roll pitch yaw per line)")
     parser.add_argument("--reference", help="reference trajectory file for ATE")
     parser.add_argument(
+        "--scans",
+        metavar="LOG",
+        help="the CARMEN log or bag the trajectory was mapped from: score how closely each "
+        "return lies to the nearest return of another part of the run (no ground truth needed)",
+    )
+    parser.add_argument(
         "--tolerance",
         type=float,
         default=DEFAULT_STAMP_TOLERANCE,
@@ -57,6 +67,14 @@ def load_poses(path: str) -> np.ndarray:
     return read_file(read_trajectory, path)
 
 
+def scans_revisits(log: str, poses: np.ndarray, tolerance: float) -> RevisitScore:
+    """The revisit consistency of ``poses`` over the scans of ``log``."""
+    stream = open_scan_stream(log)
+    return revisit_score(
+        stream.scans, poses, stream.laser_offset, stream.max_range, tolerance=tolerance
+    )
+
+
 def read_file(reader: Callable[[str], np.ndarray], path: str) -> np.ndarray:
     """``reader(path)``, with a missing or unreadable file reported as the DataError it is."""
     try:
@@ -71,6 +89,7 @@ def format_table(
     relations: RelationScore | None,
     ate: AteScore | None,
     tolerance: float,
+    revisits: RevisitScore | None = None,
 ) -> str:
     """The scores as the lines `davinci eval` prints."""
     lines = [f"trajectory  {trajectory}  ({poses} poses, stamps matched within {tolerance} s)"]
@@ -88,12 +107,18 @@ def format_table(
             f"  RMSE                 {ate.rmse:.3f} m",
             f"  alignment            x {x:.3f} m, y {y:.3f} m, theta {math.degrees(theta):.2f} deg",
         ]
+    if revisits is not None:
+        lines += [
+            f"revisits    {revisits.count} sampled returns with another visit's within {REACH} m",
+            f"  median distance      {1e3 * revisits.median:.1f} mm",
+            f"  90th percentile      {1e3 * revisits.p90:.1f} mm",
+        ]
     return "\n".join(lines)
 
 
 def run(args: argparse.Namespace) -> int:
-    if args.relations is None and args.reference is None:
-        args.parser.error("give --relations, --reference or both")
+    if args.relations is None and args.reference is None and args.scans is None:
+        args.parser.error("give --relations, --reference, --scans or several")
     if not (args.tolerance >= 0):
         args.parser.error(f"--tolerance must be >= 0 seconds, got {args.tolerance}")
     poses = load_poses(args.trajectory)
@@ -106,6 +131,7 @@ def run(args: argparse.Namespace) -> int:
             else relation_errors(poses, true_relations, tolerance=args.tolerance)
         )
         ate = None if reference is None else ate_rmse(poses, reference, tolerance=args.tolerance)
+        revisits = None if args.scans is None else scans_revisits(args.scans, poses, args.tolerance)
     except ValueError as error:  # nothing to score: the files are well formed but do not match
         print(f"davinci eval: {error}", file=sys.stderr)
         return 2
@@ -116,8 +142,9 @@ def run(args: argparse.Namespace) -> int:
             "tolerance_s": args.tolerance,
             "relations": relations.as_dict() if relations else None,
             "ate": ate.as_dict() if ate else None,
+            "revisits": asdict(revisits) if revisits else None,
         }
         print(json.dumps(report, indent=2))
     else:
-        print(format_table(args.trajectory, len(poses), relations, ate, args.tolerance))
+        print(format_table(args.trajectory, len(poses), relations, ate, args.tolerance, revisits))
     return 0

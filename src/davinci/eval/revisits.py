@@ -100,12 +100,13 @@ def revisit_score(
     max_range: float,
     *,
     seed: int = 0,
+    tolerance: float = DEFAULT_STAMP_TOLERANCE,
 ) -> RevisitScore:
-    """The revisit consistency of ``trajectory`` over ``scans``; ValueError if the run never
-    comes back to a place it saw a tenth of the run earlier."""
-    distances = revisit_distances(
-        *world_returns(scans, trajectory, laser_offset, max_range), seed=seed
-    )
+    """The revisit consistency of ``trajectory`` over ``scans`` (paired by stamp within
+    ``tolerance`` seconds); ValueError if the run never comes back to a place it saw a tenth of
+    the run earlier."""
+    returns = world_returns(scans, trajectory, laser_offset, max_range, tolerance=tolerance)
+    distances = revisit_distances(*returns, seed=seed)
     if len(distances) == 0:
         raise ValueError(
             f"no return has one from another part of the run within {REACH} m: the run never "
