@@ -19,7 +19,7 @@ from scipy.spatial import cKDTree
 
 from davinci.eval.poses import DEFAULT_STAMP_TOLERANCE, match_stamps, validate_trajectory
 from davinci.io.stream import Scan
-from davinci.slam.raycast import beam_returns
+from davinci.registration.correlative import scan_points
 
 RANGE_CAP = 20.0
 """Metres: returns beyond it are left out (their range noise would dominate the distances)."""
@@ -58,15 +58,9 @@ def world_returns(
             continue
         x, y, theta = trajectory[index, 1:4]
         cos, sin = np.cos(theta), np.sin(theta)
-        laser_x = x + cos * laser_offset[0] - sin * laser_offset[1]
-        laser_y = y + sin * laser_offset[0] + cos * laser_offset[1]
-        returned = beam_returns(scan.ranges, max_range, RANGE_CAP)
-        angles = scan.angles[returned] + theta + laser_offset[2]
-        ranges = scan.ranges[returned]
-        points.append(
-            np.stack([laser_x + ranges * np.cos(angles), laser_y + ranges * np.sin(angles)], 1)
-        )
-        stamps.append(np.full(len(ranges), scan.stamp))
+        local = scan_points(scan.ranges, scan.angles, max_range, laser_offset, RANGE_CAP)
+        points.append(local @ np.array([[cos, sin], [-sin, cos]]) + (x, y))
+        stamps.append(np.full(len(local), scan.stamp))
     if not points:
         raise ValueError(f"no scan has a trajectory pose within {tolerance} s of its stamp")
     return np.concatenate(points), np.concatenate(stamps)

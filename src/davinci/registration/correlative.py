@@ -160,17 +160,18 @@ def scan_points(
     angles: np.ndarray,
     max_range: float,
     laser_offset: tuple[float, float, float] | np.ndarray = (0.0, 0.0, 0.0),
+    range_cap: float = math.inf,
 ) -> np.ndarray:
     """The returns of a scan as (N, 2) points in the robot's base frame.
 
     ``laser_offset`` is the laser's pose (x, y, theta) in the base frame; beams without a return
-    (see davinci.slam.raycast.beam_returns) are left out.
+    within ``range_cap`` (see davinci.slam.raycast.beam_returns) are left out.
     """
     ranges = np.asarray(ranges, dtype=np.float64)
     angles = np.asarray(angles, dtype=np.float64)
     if ranges.shape != angles.shape or ranges.ndim != 1:
         raise ValueError(f"ranges {ranges.shape} and angles {angles.shape} must be equal 1-D")
-    keep = beam_returns(ranges, max_range)
+    keep = beam_returns(ranges, max_range, range_cap)
     x, y, theta = (float(value) for value in laser_offset)
     headings = theta + angles[keep]
     return np.column_stack(

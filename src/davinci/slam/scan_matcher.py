@@ -345,33 +345,12 @@ def irls_refine(table, tiles, lattice, start, laser_offset, hits, directions, pa
     kernel, occupied_above, sigma = int(params[0]), int(params[1]), params[2]
     points, means, weights = np.empty((beams, 2)), np.empty((beams, 2)), np.empty(beams)
     laser = np.empty(3)
-    current = start.copy()
-    current_score = nearest_mean_hits(
-        scan_frame(table, tiles, lattice, _laser_pose(current, laser_offset, laser)),
-        hits,
-        directions,
-        kernel,
-        occupied_above,
-        sigma,
-        points,
-        means,
-        weights,
-    )
-    candidate = np.empty(3)
-    rotation, tx, ty = weighted_procrustes(points, means, weights)
+    current, candidate = start.copy(), start.copy()
+    current_score = -math.inf  # the start is always kept: a score is never below 0
+    rotation = tx = ty = 0.0
     fraction = IRLS_OVER_RELAXATION
-    for _ in range(iterations):
-        cos, sin = math.cos(rotation), math.sin(rotation)
-        step_x = fraction * (cos * current[0] - sin * current[1] + tx - current[0])
-        step_y = fraction * (sin * current[0] + cos * current[1] + ty - current[1])
-        if math.hypot(step_x, step_y) < IRLS_MIN_STEP_M and abs(fraction * rotation) < (
-            IRLS_MIN_STEP_RAD
-        ):
-            break
-        candidate[0] = current[0] + step_x
-        candidate[1] = current[1] + step_y
-        candidate[2] = current[2] + fraction * rotation
-        score = nearest_mean_hits(  # and the correspondences at the candidate, for the next step
+    for _ in range(iterations + 1):  # the start, then up to ``iterations`` candidates
+        score = nearest_mean_hits(  # and the correspondences at the candidate, for its step
             scan_frame(table, tiles, lattice, _laser_pose(candidate, laser_offset, laser)),
             hits,
             directions,
@@ -389,6 +368,16 @@ def irls_refine(table, tiles, lattice, start, laser_offset, hits, directions, pa
             fraction = IRLS_OVER_RELAXATION
         else:  # back off along the same step (its correspondences are the current pose's)
             fraction *= 0.5
+        cos, sin = math.cos(rotation), math.sin(rotation)
+        step_x = fraction * (cos * current[0] - sin * current[1] + tx - current[0])
+        step_y = fraction * (sin * current[0] + cos * current[1] + ty - current[1])
+        if math.hypot(step_x, step_y) < IRLS_MIN_STEP_M and abs(fraction * rotation) < (
+            IRLS_MIN_STEP_RAD
+        ):
+            break
+        candidate[0] = current[0] + step_x
+        candidate[1] = current[1] + step_y
+        candidate[2] = current[2] + fraction * rotation
     return current, current_score
 
 
