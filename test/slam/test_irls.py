@@ -105,14 +105,16 @@ def test_the_mean_hits_pass_scores_as_match_score_to_the_bit(room):
     beams = len(hits)
     for pose in ROBOT_POSE + rng.normal(0.0, [0.01, 0.01, 0.005], (20, 3)):
         frame = scan_frame(table, tiles, lattice, _laser_pose(pose, LASER_OFFSET, np.empty(3)))
-        points, means, weights, terms = (
+        points, means, weights, terms, squares = (
             np.empty((beams, 2)),
             np.empty((beams, 2)),
-            *np.empty((2, beams)),
+            *np.empty((3, beams)),
         )
         score = nearest_mean_hits(frame, hits, directions, 1, 0, 0.005, points, means, weights)
         order = np.arange(beams)
-        assert score == match_score(frame, hits, directions, 1, 0, 0.005, -math.inf, order, terms)
+        assert score == match_score(
+            frame, hits, directions, 1, 0, 0.005, -math.inf, order, terms, squares
+        )
         np.testing.assert_array_equal(weights, terms)
         found = weights > 0
         distances = np.hypot(*(points - means).T)
@@ -150,7 +152,7 @@ def test_irls_never_returns_a_lower_score_than_its_start(room):
 
 def matched(room, start, irls_halvings, irls_iterations):
     table, tiles, lattice, hits, directions = room
-    poses, scores = match_particles(
+    poses, scores, _ = match_particles(
         table[None],
         tiles,
         lattice,
@@ -174,13 +176,13 @@ def test_irls_halvings_replace_the_last_halvings_of_the_climb(room):
     for start in ROBOT_POSE + rng.normal(0.0, [0.05, 0.05, 0.03], (6, 3)):
         climb = (table, tiles, lattice, start, LASER_OFFSET, hits, directions, PARAMS, STEPS)
         # Off: the hill climb of all five halvings to the bit, whatever the iterations.
-        full_pose, full_score = hill_climb(*climb, 5)
+        full_pose, full_score, _ = hill_climb(*climb, 5)
         for iterations in (1, 5):
             pose, score = matched(room, start, 0, iterations)
             np.testing.assert_array_equal(pose, full_pose)
             assert score == full_score
         # On: the climb's three halvings, then IRLS from there.
-        short_pose, short_score = hill_climb(*climb, 3)
+        short_pose, short_score, _ = hill_climb(*climb, 3)
         pose, score = matched(room, start, 2, 5)
         expected_pose, expected_score = refine(room, short_pose, 5)
         np.testing.assert_array_equal(pose, expected_pose)

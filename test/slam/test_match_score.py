@@ -52,7 +52,7 @@ def given_up_score(intel, pose, to_beat, order=None):
     default in turn), else -inf."""
     table, tiles, lattice, _, hits, directions = intel
     order = np.arange(len(hits)) if order is None else order
-    terms = np.empty(len(hits))
+    terms, squares = np.empty(len(hits)), np.empty(len(hits))
     return match_score(
         scan_frame(table, tiles, lattice, pose),
         hits,
@@ -63,6 +63,7 @@ def given_up_score(intel, pose, to_beat, order=None):
         to_beat,
         order,
         terms,
+        squares,
     )
 
 
@@ -167,8 +168,13 @@ def climb_scoring_every_candidate(intel, start, revisits, sparse_from=NEVER_SPAR
 def climb(intel, start, sparse_from):
     """The scan matcher's climb from ``start`` (match_particles on one particle): (matched
     pose, score)."""
+    return climb_and_weigh(intel, start, sparse_from)[:2]
+
+
+def climb_and_weigh(intel, start, sparse_from):
+    """match_particles on one particle: (matched pose, score, log-likelihood)."""
     table, tiles, lattice, _, hits, directions = intel
-    matched, scores = match_particles(
+    matched, scores, log_likelihoods = match_particles(
         table[None],
         tiles,
         lattice,
@@ -183,7 +189,7 @@ def climb(intel, start, sparse_from):
         0,
         1,
     )
-    return matched[0], scores[0]
+    return matched[0], scores[0], log_likelihoods[0]
 
 
 def test_the_hill_climb_ends_where_scoring_every_candidate_in_full_does(intel):
@@ -213,3 +219,27 @@ def test_the_last_halvings_on_every_second_beam_end_where_scoring_those_in_full_
         assert score == expected_score <= (beams + 1) // 2  # a score of the sparse beams
         differ += not np.array_equal(matched, climb(intel, start, NEVER_SPARSE)[0])
     assert differ > 0  # and the sparse beams did end some climbs elsewhere
+
+
+@pytest.mark.parametrize("sparse_from", [NEVER_SPARSE, 4])
+def test_the_matcher_weighs_the_pose_it_ends_on_as_the_likelihood_field_does(intel, sparse_from):
+    """The climb's log-likelihood comes from its own terms at the pose it ends on (after
+    sparse halvings, from every beam again): likelihood_field_score's, to the bit."""
+    table, tiles, lattice, pose, hits, directions = intel
+    rng = np.random.default_rng(7)
+    for start in pose + rng.normal(0.0, [0.08, 0.08, 0.04], (8, 3)):
+        matched, _, log_likelihood = climb_and_weigh(intel, start, sparse_from)
+        args = (table, tiles, lattice, matched, hits, directions, KERNEL, OCCUPIED_ABOVE, SIGMA)
+        assert log_likelihood == likelihood_field_score(*args, *PARAMS[3:])[1]
+
+
+def test_a_particle_whose_scan_matches_nothing_keeps_its_pose_and_is_weighed_there(intel):
+    """Far outside the map no beam finds an obstacle: the score is 0, the pose the start, the
+    log-likelihood every beam's null term (on sparse halvings too)."""
+    beams = len(intel[4])
+    start = intel[3] + np.array([500.0, 500.0, 0.0])
+    for sparse_from in (NEVER_SPARSE, 4):
+        matched, score, log_likelihood = climb_and_weigh(intel, start, sparse_from)
+        np.testing.assert_array_equal(matched, start)
+        assert score == 0.0
+        assert log_likelihood == pytest.approx(beams * PARAMS[4] / PARAMS[3])

@@ -67,7 +67,7 @@ def test_hill_climbing_recovers_the_true_pose_from_an_odometry_error(room):
     maps, geometry = room
     hits, directions = usable_beams(room_ranges(TRUE_POSE), ANGLES, 80.0, 30.0, 0)
     for offset in OFFSETS:
-        matched, score = hill_climb(
+        matched, score, _ = hill_climb(
             maps.tables[0],
             maps.tiles,
             np.array(geometry.to_list()),
@@ -106,7 +106,7 @@ def test_noisy_walls_do_not_pull_the_match_towards_the_robot():
     for pose in poses[::3]:
         ranges = room_ranges(pose) + rng.normal(0, 0.02, ANGLES.size)
         hits, directions = usable_beams(ranges, ANGLES, 80.0, 30.0, 0)
-        matched, _ = hill_climb(
+        matched, _, _ = hill_climb(
             maps.tables[0],
             maps.tiles,
             np.array(geometry.to_list()),

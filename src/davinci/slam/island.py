@@ -209,19 +209,24 @@ class IslandFilter:
             scan.ranges, scan.angles, self.max_range, config.range_cap, 0
         )
         if config.scan_matching:
-            self._match(scan, hits, directions)
+            log_likelihoods = self._match(scan, hits, directions)
+            if log_likelihoods is not None:
+                return log_likelihoods
         return self._over_particles(weigh_particles, hits, directions, self.match_params)
 
-    def _match(self, scan: Scan, hits: np.ndarray, directions: np.ndarray) -> None:
+    def _match(self, scan: Scan, hits: np.ndarray, directions: np.ndarray) -> np.ndarray | None:
         """Move each particle to its scan-matched pose (the proposal's mode); a particle whose
         scan matches nothing (GMapping's minimumScore 0) keeps its motion sample. ``hits``,
-        ``directions``: the scan's usable beams, all of them (usable_beams' skip 0)."""
+        ``directions``: the scan's usable beams, all of them (usable_beams' skip 0). Returns
+        the scan's log-likelihood at the poses left, which the matcher found on the way, or
+        None where they are still to be weighed: the matcher scored fewer beams (beam_skip)
+        or the poses were moved after it (the proposal's spread)."""
         island, config = self.island, self.config
         if config.beam_skip:
             hits, directions = usable_beams(
                 scan.ranges, scan.angles, self.max_range, config.range_cap, config.beam_skip
             )
-        matched, scores = self._over_particles(
+        matched, scores, log_likelihoods = self._over_particles(
             match_particles,
             hits,
             directions,
@@ -232,12 +237,15 @@ class IslandFilter:
             config.irls_halvings,
             config.irls_iterations,
         )
+        weighed = not config.beam_skip  # the matcher's log-likelihoods are on all beams
         if config.proposal_sigma_xy > 0 or config.proposal_sigma_theta > 0:
             spread = np.array([config.proposal_sigma_xy] * 2 + [config.proposal_sigma_theta])
             matched = matched + self.rng.standard_normal(matched.shape) * spread
+            weighed = False
         accepted = scores > 0.0
         island.poses[accepted] = matched[accepted]
         island.poses[:, 2] = wrap_angle(island.poses[:, 2])
+        return log_likelihoods if weighed else None
 
     def _parts(self) -> list[slice]:
         """The particles in ``threads`` contiguous slices (fewer if there are fewer particles)."""

@@ -11,6 +11,9 @@ that hit the cell, not to its centre. The per-beam terms are:
 - match score  s = sum exp(-d^2 / sigma)          (the scan matcher's objective)
 - log-likelihood l = sum -d^2 / lsigma, or the z_random floor null / lsigma where no obstacle is
   found (Table 6.3's z_hit * prob(d) + z_random / z_max in log form, bounded below).
+
+The scan matcher keeps each beam's d^2 as it scores, so the matched pose's log-likelihood comes
+from the climb's own terms (log_likelihood_of) instead of a second pass over the beams.
 """
 
 from __future__ import annotations
@@ -139,6 +142,28 @@ def _match_term(squared_distance: float, sigma: float) -> float:
     return math.exp(-squared_distance / sigma) if squared_distance < math.inf else 0.0
 
 
+@njit(cache=True, inline="always")
+def _log_likelihood_term(squared_distance: float, likelihood_sigma: float, null: float) -> float:
+    """A beam's term of the log-likelihood, -d^2 / lsigma, or null / lsigma if no obstacle."""
+    if squared_distance < math.inf:
+        return -squared_distance / likelihood_sigma
+    return null / likelihood_sigma
+
+
+@njit(cache=True)
+def log_likelihood_of(
+    squared_distances: np.ndarray, likelihood_sigma: float, null_log_likelihood: float
+) -> float:
+    """likelihood_field_score's log-likelihood from each beam's squared distance (inf where no
+    obstacle was found), as match_score leaves them: the same sum, to the bit."""
+    log_likelihood = 0.0
+    for beam in range(squared_distances.shape[0]):
+        log_likelihood += _log_likelihood_term(
+            squared_distances[beam], likelihood_sigma, null_log_likelihood
+        )
+    return log_likelihood
+
+
 @njit(cache=True)
 def likelihood_field_score(
     table: np.ndarray,
@@ -161,12 +186,10 @@ def likelihood_field_score(
     found_count = 0
     for beam in range(hits.shape[0]):
         best = _nearest_mean_hit(frame, hits, directions, beam, kernel, occupied_above)[0]
+        log_likelihood += _log_likelihood_term(best, likelihood_sigma, null_log_likelihood)
         if best < math.inf:
             score += _match_term(best, sigma)
-            log_likelihood -= best / likelihood_sigma
             found_count += 1
-        else:
-            log_likelihood += null_log_likelihood / likelihood_sigma
     return score, log_likelihood, found_count
 
 
@@ -181,10 +204,12 @@ def match_score(
     to_beat: float,
     order: np.ndarray,
     terms: np.ndarray,
+    squared_distances: np.ndarray,
 ) -> float:
     """likelihood_field_score's match score of the scan in ``frame`` (scan_frame's: a map and
     a laser pose), or -inf as soon as it cannot exceed ``to_beat``; each beam's term
-    exp(-d^2 / sigma) (0 if no obstacle) is left in ``terms``.
+    exp(-d^2 / sigma) (0 if no obstacle) is left in ``terms``, its d^2 (inf if none) in
+    ``squared_distances`` (the beams scored before it was given up).
 
     A hill climb only needs a candidate's score if it beats the best so far. Each beam adds at
     most 1, so once the terms so far plus the beams left cannot exceed ``to_beat`` the scan is
@@ -201,6 +226,7 @@ def match_score(
         best = _nearest_mean_hit(frame, hits, directions, beam, kernel, occupied_above)[0]
         term = _match_term(best, sigma)
         terms[beam] = term
+        squared_distances[beam] = best
         so_far += term
         if so_far + (beams - 1 - index) < give_up_below:
             return -math.inf

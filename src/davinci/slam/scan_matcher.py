@@ -18,6 +18,7 @@ from numba import njit
 
 from davinci.slam.likelihood_field import (
     likelihood_field_score,
+    log_likelihood_of,
     match_score,
     nearest_mean_hits,
     scan_frame,
@@ -47,6 +48,7 @@ def _match_score(
     to_beat,
     order,
     terms,
+    squared_distances,
 ):
     return match_score(
         scan_frame(table, tiles, lattice, _laser_pose(pose, laser_offset, laser)),
@@ -58,6 +60,7 @@ def _match_score(
         to_beat,
         order,
         terms,
+        squared_distances,
     )
 
 
@@ -104,7 +107,8 @@ def _scored_before(pose, scored, count):
 def hill_climb(
     table, tiles, lattice, start, laser_offset, hits, directions, params, steps, refinements
 ):
-    """Best pose found from ``start`` and its match score (Grisetti's ScanMatcher::optimize).
+    """Best pose found from ``start``, its match score and the scan's log-likelihood there
+    (likelihood_field_score's two, to the bit; Grisetti's ScanMatcher::optimize).
 
     A candidate is scored against the best score so far, and given up as soon as it cannot beat
     it, its beams scored in ascending order of their terms at the pose it is a step from. A
@@ -115,8 +119,10 @@ def hill_climb(
     """
     laser = np.empty(3)
     beams = hits.shape[0]
-    # Per-beam terms: of the current pose, of the round's best candidate, of the one scored.
+    # Per-beam terms and squared distances: of the current pose, of the round's best
+    # candidate, of the one scored.
     current_terms, best_terms, terms = np.empty(beams), np.empty(beams), np.empty(beams)
+    current_squares, best_squares, squares = np.empty(beams), np.empty(beams), np.empty(beams)
     current = start.copy()
     current_score = _match_score(
         table,
@@ -131,6 +137,7 @@ def hill_climb(
         -math.inf,
         np.arange(beams),
         current_terms,
+        current_squares,
     )
     order = _lowest_first(current_terms, BEAM_RUN, np.empty(beams, np.int64))
     scored = np.empty((SCORED_POSES, 3))
@@ -174,18 +181,21 @@ def hill_climb(
                 current_score,  # a candidate that cannot beat it is given up part-way
                 order,
                 terms,
+                squares,
             )
             if score > current_score:
                 current_score = score
                 best_candidate[:] = candidate
                 best_terms, terms = terms, best_terms
+                best_squares, squares = squares, best_squares
                 taken = move
         current[:] = best_candidate
         if taken >= 0:
             current_terms, best_terms = best_terms, current_terms
+            current_squares, best_squares = best_squares, current_squares
             order = _lowest_first(current_terms, BEAM_RUN, order)
         came_back = taken ^ 1 if taken >= 0 else -1
-    return current, current_score
+    return current, current_score, log_likelihood_of(current_squares, params[3], params[4])
 
 
 @njit(cache=True, nogil=True)
@@ -204,19 +214,23 @@ def match_particles(
     irls_halvings,
     irls_iterations,
 ):
-    """Hill-climb every particle against its own map; returns (matched poses, match scores).
+    """Hill-climb every particle against its own map; returns (matched poses, match scores,
+    the scan's log-likelihood on ``hits`` at the matched poses).
 
-    From step halving ``sparse_from`` on (> ``refinements``: never) the climbs score every
-    second beam: climbs on all beams up to the halving before, then on every second beam from
-    their poses with the steps of halving ``sparse_from``, which is the same as switching the
-    beams there (the pose scored again on them, the poses scored before forgotten); the scores
-    are then on those beams. With ``irls_halvings`` > 0 the climbs stop that many halvings
-    short of ``refinements`` and irls_refine takes up to ``irls_iterations`` steps from their
-    poses (SlamConfig keeps the two options apart).
+    A particle whose scan matches nothing (score 0: GMapping's minimumScore) keeps its pose from
+    ``poses``. From step halving ``sparse_from`` on (> ``refinements``: never) the climbs score
+    every second beam: climbs on all beams up to the halving before, then on every second beam
+    from their poses with the steps of halving ``sparse_from``, which is the same as switching
+    the beams there (the pose scored again on them, the poses scored before forgotten); the
+    scores are then on those beams. With ``irls_halvings`` > 0 the climbs stop that many
+    halvings short of ``refinements`` and irls_refine takes up to ``irls_iterations`` steps from
+    their poses (SlamConfig keeps the two options apart). The plain climb's log-likelihoods are
+    its own terms at the pose it ends on; after sparse halvings or IRLS steps the poses are
+    weighed again on all of ``hits``.
     """
     climbed = refinements - irls_halvings
     first = min(sparse_from - 1, climbed)
-    poses, scores = _climbs(
+    matched, scores, log_likelihoods = _climbs(
         tables, tiles, lattice, poses, laser_offset, hits, directions, params, steps, first
     )
     if sparse_from <= climbed:
@@ -224,11 +238,11 @@ def match_particles(
         sparse_directions = np.ascontiguousarray(directions[::2])
         steps = steps * 0.5**sparse_from  # powers of 2: the halvings' steps to the bit
         rest = climbed - sparse_from
-        poses, scores = _climbs(
+        matched, scores, _ = _climbs(
             tables,
             tiles,
             lattice,
-            poses,
+            matched,
             laser_offset,
             sparse_hits,
             sparse_directions,
@@ -236,33 +250,40 @@ def match_particles(
             steps,
             rest,
         )
-    if irls_halvings == 0:
-        return poses, scores
-    for particle in range(poses.shape[0]):
-        poses[particle], scores[particle] = irls_refine(
-            tables[particle],
-            tiles,
-            lattice,
-            poses[particle],
-            laser_offset,
-            hits,
-            directions,
-            params,
-            irls_iterations,
+    if irls_halvings > 0:
+        for particle in range(matched.shape[0]):
+            matched[particle], scores[particle] = irls_refine(
+                tables[particle],
+                tiles,
+                lattice,
+                matched[particle],
+                laser_offset,
+                hits,
+                directions,
+                params,
+                irls_iterations,
+            )
+    for particle in range(matched.shape[0]):
+        if scores[particle] <= 0.0:  # a plain climb that matched nothing has not moved
+            matched[particle] = poses[particle]
+    if sparse_from <= climbed or irls_halvings > 0:
+        log_likelihoods = weigh_particles(
+            tables, tiles, lattice, matched, laser_offset, hits, directions, params
         )
-    return poses, scores
+    return matched, scores, log_likelihoods
 
 
 @njit(cache=True, nogil=True)
 def _climbs(
     tables, tiles, lattice, poses, laser_offset, hits, directions, params, steps, refinements
 ):
-    """hill_climb from each of ``poses`` on its own map: (matched poses, match scores)."""
+    """hill_climb from each of ``poses`` on its own map: (matched poses, match scores,
+    log-likelihoods there)."""
     count = poses.shape[0]
     matched = np.empty_like(poses)
-    scores = np.empty(count)
+    scores, log_likelihoods = np.empty(count), np.empty(count)
     for particle in range(count):
-        matched[particle], scores[particle] = hill_climb(
+        matched[particle], scores[particle], log_likelihoods[particle] = hill_climb(
             tables[particle],
             tiles,
             lattice,
@@ -274,7 +295,7 @@ def _climbs(
             steps,
             refinements,
         )
-    return matched, scores
+    return matched, scores, log_likelihoods
 
 
 IRLS_MIN_STEP_M = 0.0005
