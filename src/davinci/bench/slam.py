@@ -7,13 +7,16 @@ together) are printed beside wall time: the machine may be shared, and wall time
 about the neighbours than about the engine. The GMapping baseline (../shared/tools/
 gmapping-baseline, davinci.bench.gmapping) runs right before the project's run with the same
 particles, on the same log and cell size, every scan processed: its ratios are what the speed
-targets (issue 13) are stated in, since these machines drift.
+targets (issue 13) are stated in, since these machines drift. The two alternate SPEED_REPEATS
+times and each is judged by its best run; every run also records the time the hypervisor took
+from the machine's CPUs while it ran (steal), which the load average does not show.
 """
 
 from __future__ import annotations
 
 import contextlib
 import json
+import math
 import os
 import resource
 import statistics
@@ -46,6 +49,9 @@ ATE_TARGET = 0.12
 RESOLUTION = 0.05
 SPEED_PARTICLES = (30, 100)
 """The seed-0 runs (every beam) that GMapping runs beside."""
+SPEED_REPEATS = 2
+"""GMapping and the project alternate this many times at each of SPEED_PARTICLES: a neighbour's
+burst then slows one run of each, not the one run a ratio rests on."""
 WALL_RATIO_TARGET = 0.2
 CPU_RATIO_TARGET = 0.35
 MEMORY_TARGET_MIB = 512
@@ -105,6 +111,18 @@ def run_watching_memory(command: list[str], output: Path | None = None) -> float
     return peak
 
 
+def stolen_seconds(stat: Path = Path("/proc/stat")) -> float:
+    """CPU seconds the hypervisor has taken from this machine's CPUs since boot (the steal
+    column of /proc/stat's "cpu" line, all CPUs summed); NaN where there is no such file."""
+    try:
+        fields = stat.read_text().split("\n", 1)[0].split()
+    except OSError:
+        return math.nan
+    if fields[0] != "cpu" or len(fields) < 9:
+        raise ValueError(f"{stat}: no steal column in its first line {' '.join(fields)!r}")
+    return int(fields[8]) / os.sysconf("SC_CLK_TCK")
+
+
 def children_cpu_seconds() -> float:
     usage = resource.getrusage(resource.RUSAGE_CHILDREN)
     return usage.ru_utime + usage.ru_stime
@@ -121,15 +139,17 @@ def davinci_command(*arguments: str) -> list[str]:
 
 
 def run_measured(command: list[str], output: Path | None = None) -> dict[str, float]:
-    """Run ``command``: its wall seconds, the CPU seconds of its process tree and the peak total
-    PSS (MiB) of that tree (``output``: see :func:`run_watching_memory`)."""
-    cpu_before = children_cpu_seconds()
+    """Run ``command``: its wall seconds, the CPU seconds of its process tree, the peak total
+    PSS (MiB) of that tree (``output``: see :func:`run_watching_memory`) and the CPU seconds
+    stolen from the machine meanwhile."""
+    cpu_before, stolen_before = children_cpu_seconds(), stolen_seconds()
     began = time.perf_counter()
     total_memory = run_watching_memory(command, output)
     return {
         "wall": time.perf_counter() - began,
         "cpu": children_cpu_seconds() - cpu_before,
         "total_memory": total_memory,
+        "stolen": stolen_seconds() - stolen_before,
     }
 
 
@@ -188,8 +208,34 @@ def run_gmapping(binary: Path, particles: int, out: Path) -> dict[str, float]:
     return {**measured, **accuracy(read_trajectory(path)), "load": load}
 
 
+def best_run(runs: list[dict[str, float]]) -> dict[str, float]:
+    """The first of ``runs`` (the same run repeated) with the least wall and the least CPU time
+    of them all, and the stolen seconds of each run listed under "stolen_runs"."""
+    return {
+        **runs[0],
+        "wall": min(run["wall"] for run in runs),
+        "cpu": min(run["cpu"] for run in runs),
+        "stolen_runs": [run["stolen"] for run in runs],
+    }
+
+
+def side_by_side(
+    binary: Path, particles: int, scratch: Path
+) -> tuple[dict[str, float], dict[str, float]]:
+    """(ours, GMapping's): best_run of SPEED_REPEATS alternating runs of each on Intel, seed 0,
+    every beam, GMapping first."""
+    ours, theirs = [], []
+    for repeat in range(SPEED_REPEATS):
+        theirs.append(run_gmapping(binary, particles, scratch / f"gmapping-{particles}-{repeat}"))
+        print("gmapping", particles, theirs[-1], flush=True)
+        ours.append(run_one("rbpf", particles, 0, 0, scratch / f"rbpf-{particles}-0-0-{repeat}"))
+        print("rbpf", particles, 0, 0, ours[-1], flush=True)
+    return best_run(ours), best_run(theirs)
+
+
 def speed_rows(particles: int, ours: dict[str, float], theirs: dict[str, float]) -> str:
-    """One particle count's line of the side-by-side table, ratios against the targets."""
+    """One particle count's line of the side-by-side table (best_run's figures), ratios
+    against the targets."""
     wall, cpu = ours["wall"] / theirs["wall"], ours["cpu"] / theirs["cpu"]
     verdict = "met" if wall <= WALL_RATIO_TARGET and cpu <= CPU_RATIO_TARGET else "not met"
     if particles == SPEED_PARTICLES[-1] and ours["rss"] > MEMORY_TARGET_MIB:
@@ -201,8 +247,12 @@ def speed_rows(particles: int, ours: dict[str, float], theirs: dict[str, float])
         f"{ours['rss']:.0f} / {ours['total_memory']:.0f} / {theirs['total_memory']:.0f} | "
         f"{ours['trans']:.3f} / {theirs['trans']:.3f} | {ours['rot']:.2f} / {theirs['rot']:.2f} | "
         f"{ours['ate']:.3f} / {theirs['ate']:.3f} | {theirs['load']:.1f}, {ours['load']:.1f} | "
-        f"{verdict} |"
+        f"{_listed(theirs['stolen_runs'])} / {_listed(ours['stolen_runs'])} | {verdict} |"
     )
+
+
+def _listed(seconds: list[float]) -> str:
+    return ", ".join(f"{value:.1f}" for value in seconds)
 
 
 def seed_spread(ates: list[float]) -> str:
@@ -221,15 +271,13 @@ def run() -> str:
     binary = gmapping.build(CACHE)
     with tempfile.TemporaryDirectory() as scratch:
         for mode, particles, seed, skip in RUNS:
-            out = Path(scratch) / f"{mode}-{particles}-{seed}-{skip}"
-            beside = (mode, seed, skip) == ("rbpf", 0, 0) and particles in SPEED_PARTICLES
-            if beside:
-                theirs = run_gmapping(binary, particles, Path(scratch) / f"gmapping-{particles}")
-                print("gmapping", particles, theirs, flush=True)
-            figures = run_one(mode, particles, seed, skip, out)
-            print(mode, particles, seed, skip, figures, flush=True)
-            if beside:
+            if (mode, seed, skip) == ("rbpf", 0, 0) and particles in SPEED_PARTICLES:
+                figures, theirs = side_by_side(binary, particles, Path(scratch))
                 speed.append(speed_rows(particles, figures, theirs))
+            else:
+                out = Path(scratch) / f"{mode}-{particles}-{seed}-{skip}"
+                figures = run_one(mode, particles, seed, skip, out)
+                print(mode, particles, seed, skip, figures, flush=True)
             if (mode, particles, skip) == ("rbpf", 30, 0):
                 ates_30.append(figures["ate"])
             rows.append(
@@ -254,8 +302,8 @@ def run() -> str:
             "| particles | wall s, ours / GMapping | CPU s, ours / GMapping | wall ratio "
             "| CPU ratio | peak MiB, ours RSS / ours total / GMapping | trans m, ours / GMapping "
             "| rot deg, ours / GMapping | ATE m, ours / GMapping | load at start, GMapping, ours "
-            "| targets |",
-            "|---|---|---|---|---|---|---|---|---|---|---|",
+            "| stolen CPU s per run, GMapping / ours | targets |",
+            "|---|---|---|---|---|---|---|---|---|---|---|---|",
             *speed,
         ]
     )
@@ -274,9 +322,12 @@ def run() -> str:
         f"particles). Targets: {TARGETS}.\n\n"
         f"{table}\n\n{seed_spread(ates_30)} See docs/slam.md for where the time goes.\n\n"
         "Speed against GMapping, side by side: the baseline's `gmapping_carmen` (single-threaded, "
-        f"every scan, {RESOLUTION} m, seed 0) run just before the project's seed-0 run with the "
-        "same particles, both measured the same way (wall, CPU of the process tree, peak total "
-        "PSS). Ratios are ours / GMapping's; wall ratios mean something only when the load at "
-        "both starts is below 2 (2 cores).\n\n"
+        f"every scan, {RESOLUTION} m, seed 0) and the project's seed-0 run with the same "
+        f"particles, alternating {SPEED_REPEATS} times (GMapping first), both measured the same "
+        "way (wall, CPU of the process tree, peak total PSS); each system's least wall and least "
+        "CPU time of its runs. Ratios are ours / GMapping's; wall ratios mean something only "
+        "when the load at both starts is below 2 (2 cores), and either ratio only when little "
+        "CPU time was stolen (a virtual machine's steal: the hypervisor running other guests on "
+        "the same cores, which slows both systems' runs, but not always evenly).\n\n"
         f"{speed_table}"
     )
