@@ -118,7 +118,7 @@ def stolen_seconds(stat: Path = Path("/proc/stat")) -> float:
         fields = stat.read_text().split("\n", 1)[0].split()
     except OSError:
         return math.nan
-    if fields[0] != "cpu" or len(fields) < 9:
+    if len(fields) < 9 or fields[0] != "cpu":
         raise ValueError(f"{stat}: no steal column in its first line {' '.join(fields)!r}")
     return int(fields[8]) / os.sysconf("SC_CLK_TCK")
 

@@ -237,15 +237,16 @@ class IslandFilter:
             config.irls_halvings,
             config.irls_iterations,
         )
-        weighed = not config.beam_skip  # the matcher's log-likelihoods are on all beams
-        if config.proposal_sigma_xy > 0 or config.proposal_sigma_theta > 0:
-            spread = np.array([config.proposal_sigma_xy] * 2 + [config.proposal_sigma_theta])
-            matched = matched + self.rng.standard_normal(matched.shape) * spread
-            weighed = False
-        accepted = scores > 0.0
-        island.poses[accepted] = matched[accepted]
+        # match_particles leaves a particle that matched nothing at its motion sample.
+        spread = config.proposal_sigma_xy > 0 or config.proposal_sigma_theta > 0
+        if spread:
+            sigmas = np.array([config.proposal_sigma_xy] * 2 + [config.proposal_sigma_theta])
+            noise = self.rng.standard_normal(matched.shape) * sigmas
+            accepted = scores > 0.0
+            matched[accepted] += noise[accepted]
+        island.poses = matched
         island.poses[:, 2] = wrap_angle(island.poses[:, 2])
-        return log_likelihoods if weighed else None
+        return None if config.beam_skip or spread else log_likelihoods
 
     def _parts(self) -> list[slice]:
         """The particles in ``threads`` contiguous slices (fewer if there are fewer particles)."""
