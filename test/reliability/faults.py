@@ -137,15 +137,27 @@ def reader(running: Launched, outcome: Outcome, stop: threading.Event) -> None:
         time.sleep(0.05)
 
 
-def builder(running: Launched, outcome: Outcome, stop: threading.Event, period_s: float) -> None:
-    """A build every ``period_s``, each sent again (every 2 s) until it is queued."""
-    wait = period_s
-    while not stop.wait(wait):
+def builder(
+    running: Launched,
+    outcome: Outcome,
+    stop: threading.Event,
+    period_s: float,
+    deadline: float,
+) -> None:
+    """A build every ``period_s``, each sent again (every 2 s) until it is queued, the last one
+    also after ``stop`` (until ``deadline``): a build asked for during the faults must be queued
+    once the services are back, however long their restarts take (on a slow machine the gateway
+    and the server were still coming back when the faults' minute ended)."""
+    queued = True
+    while time.monotonic() < deadline:
+        if not queued:
+            time.sleep(2.0)
+        elif stop.wait(period_s):
+            return
         answer = call(running, "POST", "/maps/building/build", json_body={"robots": ["robot1"]})
-        wait = 2.0
-        if answer is not None and answer.status == 202:
+        queued = answer is not None and answer.status == 202
+        if queued:
             outcome.jobs.append(answer.json()["job_id"])
-            wait = period_s
         elif answer is not None and answer.status not in RETRY_STATUSES:
             outcome.unexpected.append(f"build: {answer.status} {answer.body[:200]!r}")
 
@@ -202,7 +214,9 @@ def run_faults(
     threads += [
         threading.Thread(target=reader, args=(running, outcome, stop)) for _ in range(clients)
     ]
-    threads.append(threading.Thread(target=builder, args=(running, outcome, stop, duration_s / 4)))
+    threads.append(
+        threading.Thread(target=builder, args=(running, outcome, stop, duration_s / 4, deadline))
+    )
     threads.append(threading.Thread(target=killer, args=(running, outcome, faults, times, started)))
     for thread in threads:
         thread.start()
