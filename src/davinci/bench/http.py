@@ -30,9 +30,11 @@ from davinci.io import open_scan_stream
 from davinci.io.bag import write_bag
 from davinci.maps import OccupancyMap, write_map_server
 from davinci.server.maps import MapRegistry
+from davinci.sim.floor_map import floor_map
 from davinci.sim.worlds import WORLDS
 from davinci.store import open_store
 from davinci.store.bag_info import sha256_of
+from davinci.team.se2 import compose, relative
 
 DATASETS = Path(__file__).resolve().parents[4] / "shared" / "datasets" / "intel"
 INTEL_LOG = DATASETS / "intel-raw.clf"
@@ -56,18 +58,9 @@ def free_port() -> int:
 
 def office_map() -> OccupancyMap:
     """The office world rasterised at 0.05 m: walls occupied, the floor free, outside unknown."""
-    world = WORLDS["office"]()
-    xmin, ymin, _, _ = world.bounds()
-    resolution = 0.05
-    rows, cols = MAP_SHAPE
-    origin = (xmin - 2.0, ymin - 2.0, 0.0)
-    centres_x = origin[0] + (np.arange(cols) + 0.5) * resolution
-    data = np.empty(MAP_SHAPE, dtype=np.int8)
-    for row in range(rows):
-        y = origin[1] + (row + 0.5) * resolution
-        clearance = world.clearance(np.column_stack([centres_x, np.full(cols, y)]))
-        data[row] = np.where(clearance < resolution, 100, np.where(clearance < 8.0, 0, -1))
-    return OccupancyMap(data, resolution, origin)
+    walls = WORLDS["office"]().walls
+    xmin, ymin = walls[:, [0, 2]].min(), walls[:, [1, 3]].min()
+    return floor_map(walls, (xmin - 2.0, ymin - 2.0), MAP_SHAPE, 0.05, seen=8.0)
 
 
 def seed_map(state_dir: Path) -> None:
@@ -78,19 +71,28 @@ def seed_map(state_dir: Path) -> None:
 
 def write_upload_bags(directory: Path) -> list[Path]:
     """Five different bags of about 20 MB each: the Intel log driven again and again (each lap
-    shifted in time after the last), each bag starting on a different day."""
+    shifted in time after the last, its odometry going on from where the last lap's ended, so
+    that the server's checks find no jump), each bag starting on a different day."""
     intel = open_scan_stream(INTEL_LOG)
     probe = directory / "probe.bag"
     write_bag(probe, intel, robot="bench1")
     laps = math.ceil(UPLOAD_BYTES / probe.stat().st_size)
     probe.unlink()
     lap_seconds = intel.scans[-1].stamp - intel.scans[0].stamp + 1.0
+    odometry = np.array([scan.odom_pose for scan in intel.scans])
+    lap_motion = relative(odometry[0], odometry)  # each pose from the lap's first
+    starts = [odometry[0]]
+    for _ in range(laps - 1):
+        starts.append(compose(starts[-1], lap_motion[-1]))
     paths = []
     for number in range(UPLOADS):
         scans = [
-            scan._replace(stamp=scan.stamp + number * 86400.0 + lap * lap_seconds)
-            for lap in range(laps)
-            for scan in intel.scans
+            scan._replace(
+                stamp=scan.stamp + number * 86400.0 + lap * lap_seconds,
+                odom_pose=compose(start, motion),
+            )
+            for lap, start in enumerate(starts)
+            for scan, motion in zip(intel.scans, lap_motion, strict=True)
         ]
         path = directory / f"upload-{number}.bag"
         write_bag(path, dataclasses.replace(intel, scans=scans), robot=f"bench{number + 1}")
