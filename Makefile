@@ -67,8 +67,14 @@ $(STAMPS)/catkin: CMakeLists.txt package.xml setup.py $(wildcard msg/*.msg srv/*
 demo: setup
 	source $(ROOT)/env.sh && davinci demo
 
-test: setup
+test: setup $(STAMPS)/kernels
 	source $(ROOT)/env.sh && python -m pytest test/
+
+# The server's kernels compiled into the in-tree cache once per change of the sources, not
+# inside a test's first request, which waits at most 30 s (davinci.server.warm_up).
+$(STAMPS)/kernels: $(shell find $(ROOT)/src/davinci -name '*.py') $(SETUP_STAMPS)
+	source $(ROOT)/env.sh && python -m davinci.server.warm_up
+	touch $@
 
 bench: setup
 	source $(ROOT)/env.sh && python -m davinci.bench

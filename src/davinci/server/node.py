@@ -19,6 +19,7 @@ A bad request gets ``success: false`` and a message saying why; the node never d
 from __future__ import annotations
 
 import functools
+import threading
 from collections.abc import Callable
 from pathlib import Path
 
@@ -47,6 +48,7 @@ from davinci.server.limits import Limits
 from davinci.server.localization import Hint
 from davinci.server.maps import MapVersion
 from davinci.server.planning_node import PlanningServices, planning_config_from_params
+from davinci.server.warm_up import warm_up
 from davinci.slam.config import SlamConfig
 from davinci.srv import (
     BuildMap,
@@ -82,6 +84,7 @@ class ServerNode:
             "/davinci/map_updated", MapInfo, queue_size=10, latch=True
         )
         self.server = server_factory(on_job=self._job_changed, on_map=self._map_published)
+        threading.Thread(target=self._warm_up, name="warm-up", daemon=True).start()
         latest = self.server.maps.latest()
         if latest is not None:
             self._publish_map(latest)
@@ -102,6 +105,15 @@ class ServerNode:
             f"davinci_server ready: robots {self.server.config.robots}, "
             f"{len(self.server.maps.versions())} map version(s) loaded"
         )
+
+    def _warm_up(self) -> None:
+        """davinci.server.warm_up in the background: the services answer meanwhile."""
+        try:
+            seconds = warm_up()
+        except ValueError as error:  # the kernels ran all the same
+            rospy.logwarn(f"warm-up: {error}")
+            return
+        rospy.loginfo(f"davinci_server: localization and planning kernels ready in {seconds:.1f} s")
 
     @answers_errors(BuildMapResponse, RequestError)
     def build_map(self, request) -> BuildMapResponse:
