@@ -6,7 +6,7 @@ import sys
 
 import pytest
 
-from davinci.bench.slam import best_run, run_measured, stolen_seconds
+from davinci.bench.slam import best_run, run_measured, speed_rows, stolen_seconds
 
 
 def test_stolen_seconds_are_the_steal_column_of_the_cpu_line(tmp_path):
@@ -42,4 +42,27 @@ def test_the_best_run_takes_each_time_at_its_least_and_lists_what_was_stolen():
     best = best_run(runs)
     assert (best["wall"], best["cpu"]) == (18.0, 30.0)
     assert best["stolen_runs"] == [5.0, 0.5]
+    assert (best["wall_runs"], best["cpu_runs"]) == ([20.0, 18.0], [30.0, 33.0])
     assert best["ate"] == 0.05
+
+
+def test_the_speed_row_shows_every_run_beside_the_best_ratios():
+    accuracy = {"rss": 200.0, "total_memory": 190.0, "trans": 0.02, "rot": 0.4, "load": 1.0}
+    ours = best_run(
+        [
+            {**accuracy, "wall": 26.3, "cpu": 45.7, "stolen": 0.0, "ate": 0.058},
+            {**accuracy, "wall": 40.8, "cpu": 69.6, "stolen": 0.1, "ate": 0.058},
+        ]
+    )
+    theirs = best_run(
+        [
+            {**accuracy, "wall": 143.2, "cpu": 143.1, "stolen": 0.0, "ate": 0.084},
+            {**accuracy, "wall": 144.5, "cpu": 144.3, "stolen": 0.1, "ate": 0.084},
+        ]
+    )
+    row = speed_rows(30, ours, theirs)
+    cells = row.strip("|").split("|")
+    assert len(cells) == 13  # the header's columns
+    assert "**0.18** | **0.32**" in row  # the least of each system's runs
+    assert "143.2/143.1, 144.5/144.3 / 26.3/45.7, 40.8/69.6" in row
+    assert cells[-1].strip() == "met"

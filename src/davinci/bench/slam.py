@@ -210,11 +210,14 @@ def run_gmapping(binary: Path, particles: int, out: Path) -> dict[str, float]:
 
 def best_run(runs: list[dict[str, float]]) -> dict[str, float]:
     """The first of ``runs`` (the same run repeated) with the least wall and the least CPU time
-    of them all, and the stolen seconds of each run listed under "stolen_runs"."""
+    of them all, and each run's wall, CPU and stolen seconds listed under "wall_runs",
+    "cpu_runs" and "stolen_runs" (how far a machine's runs spread says what a ratio is worth)."""
     return {
         **runs[0],
         "wall": min(run["wall"] for run in runs),
         "cpu": min(run["cpu"] for run in runs),
+        "wall_runs": [run["wall"] for run in runs],
+        "cpu_runs": [run["cpu"] for run in runs],
         "stolen_runs": [run["stolen"] for run in runs],
     }
 
@@ -247,12 +250,21 @@ def speed_rows(particles: int, ours: dict[str, float], theirs: dict[str, float])
         f"{ours['rss']:.0f} / {ours['total_memory']:.0f} / {theirs['total_memory']:.0f} | "
         f"{ours['trans']:.3f} / {theirs['trans']:.3f} | {ours['rot']:.2f} / {theirs['rot']:.2f} | "
         f"{ours['ate']:.3f} / {theirs['ate']:.3f} | {theirs['load']:.1f}, {ours['load']:.1f} | "
-        f"{_listed(theirs['stolen_runs'])} / {_listed(ours['stolen_runs'])} | {verdict} |"
+        f"{_listed(theirs['stolen_runs'])} / {_listed(ours['stolen_runs'])} | "
+        f"{_runs(theirs)} / {_runs(ours)} | {verdict} |"
     )
 
 
 def _listed(seconds: list[float]) -> str:
     return ", ".join(f"{value:.1f}" for value in seconds)
+
+
+def _runs(figures: dict[str, float]) -> str:
+    """Every run's wall and CPU seconds, as "wall/CPU" in the order they ran."""
+    return ", ".join(
+        f"{wall:.1f}/{cpu:.1f}"
+        for wall, cpu in zip(figures["wall_runs"], figures["cpu_runs"], strict=True)
+    )
 
 
 def seed_spread(ates: list[float]) -> str:
@@ -302,8 +314,9 @@ def run() -> str:
             "| particles | wall s, ours / GMapping | CPU s, ours / GMapping | wall ratio "
             "| CPU ratio | peak MiB, ours RSS / ours total / GMapping | trans m, ours / GMapping "
             "| rot deg, ours / GMapping | ATE m, ours / GMapping | load at start, GMapping, ours "
-            "| stolen CPU s per run, GMapping / ours | targets |",
-            "|---|---|---|---|---|---|---|---|---|---|---|---|",
+            "| stolen CPU s per run, GMapping / ours "
+            "| every run's wall/CPU s, GMapping / ours | targets |",
+            "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
             *speed,
         ]
     )
@@ -328,6 +341,8 @@ def run() -> str:
         "CPU time of its runs. Ratios are ours / GMapping's; wall ratios mean something only "
         "when the load at both starts is below 2 (2 cores), and either ratio only when little "
         "CPU time was stolen (a virtual machine's steal: the hypervisor running other guests on "
-        "the same cores, which slows both systems' runs, but not always evenly).\n\n"
+        "the same cores, which slows both systems' runs, but not always evenly). Every run is "
+        "listed too: on a shared host the same two-threaded run's CPU time can rise by half "
+        "with nothing stolen, and the spread says what one ratio is worth.\n\n"
         f"{speed_table}"
     )
