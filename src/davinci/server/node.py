@@ -84,10 +84,6 @@ class ServerNode:
             "/davinci/map_updated", MapInfo, queue_size=10, latch=True
         )
         self.server = server_factory(on_job=self._job_changed, on_map=self._map_published)
-        threading.Thread(target=self._warm_up, name="warm-up", daemon=True).start()
-        latest = self.server.maps.latest()
-        if latest is not None:
-            self._publish_map(latest)
         rospy.Service("/davinci/build_map", BuildMap, self.build_map)
         rospy.Service("/davinci/job_status", GetJobStatus, self.job_status)
         rospy.Service("/davinci/get_map_section", GetMapSection, self.get_map_section)
@@ -98,6 +94,12 @@ class ServerNode:
         rospy.Service("/davinci/static_map", GetMap, self.static_map)
         rospy.Service("/davinci/localize", Localize, self.localize)
         PlanningServices(self.server, planning_config_from_params())
+        # Only once the services answer: a node that receives the latched map may ask them for
+        # it at once. The warm-up after them too, so that it does not hold up their registration.
+        latest = self.server.maps.latest()
+        if latest is not None:
+            self._publish_map(latest)
+        threading.Thread(target=self._warm_up, name="warm-up", daemon=True).start()
         if self.server.config.rebuild_after_s > 0:
             rospy.Timer(rospy.Duration(min(10.0, self.server.config.rebuild_after_s)), self._tick)
         rospy.on_shutdown(self.server.shutdown)
