@@ -21,6 +21,7 @@ from davinci.bench.suite import (
     run_gmapping,
     run_suite,
     summary_table,
+    with_exact_odometry,
 )
 from davinci.bench.truth_relations import ground_truth_relations
 from davinci.eval import load_relations, relation_errors
@@ -96,6 +97,18 @@ def test_the_written_log_holds_the_faulty_odometry_and_the_truth(suite_folder: P
     # No return is written as CARMEN's 80 m, which both readers take as no return.
     ranges = np.concatenate([scan.ranges for scan in stream])
     assert stream.max_range == 80.0 and (ranges == 80.0).any() and ranges[ranges < 80].max() < 30
+
+
+@pytest.mark.parametrize("name", ["rooms", "intel"])
+def test_exact_odometry_reports_the_true_poses(name: str, suite_folder: Path) -> None:
+    case = with_exact_odometry(CASES[name])
+    assert case.name == f"{name}-exact"
+    data = case_data(case, 0, suite_folder / "cache", SCANS)
+    assert data.log != case_data(CASES[name], 0, suite_folder / "cache", SCANS).log
+    odometry, truth = open_scan_stream(data.log).odom_poses(), read_trajectory(data.truth)[:, 1:]
+    np.testing.assert_allclose(odometry[:, :2], truth[:, :2], atol=1e-5)
+    turn = np.angle(np.exp(1j * (odometry[:, 2] - truth[:, 2])))
+    assert np.abs(turn).max() < 1e-5
 
 
 def test_ground_truth_relations_are_exact_for_the_truth_and_see_the_loop() -> None:

@@ -81,6 +81,18 @@ def faulty_odometry(scale: float, drift: float) -> OdometryErrors:
     )
 
 
+EXACT_ODOMETRY = OdometryErrors(
+    scale_error=0.0,
+    turn_scale_error=0.0,
+    heading_drift=0.0,
+    alpha1=0.0,
+    alpha2=0.0,
+    alpha3=0.0,
+    alpha4=0.0,
+)
+"""Odometry that reports the true motion: no systematic error, no noise, no slip, no bump."""
+
+
 FAULTS_TEXT = (
     "odometry with the case's scale error and heading drift, a 1 % turn error, Probabilistic "
     "Robotics Table 5.6 noise, a 0.3 m wheel slip every 50 m and a bump (4 cm, 1.5 deg) every "
@@ -194,6 +206,13 @@ CASES: dict[str, Case] = {
     )
 }
 """The suite's cases by name: six simulated buildings, two semi-real logs."""
+
+
+def with_exact_odometry(case: Case) -> Case:
+    """``case`` with odometry that is its ground truth (named ``NAME-exact``): how close the
+    filters come to a truth when their prior is perfect, the floor of what its ATE can tell
+    apart (docs/slam.md, "What the semi-real truths can measure")."""
+    return replace(case, name=f"{case.name}-exact", odometry=EXACT_ODOMETRY)
 
 
 def carmen_no_return(stream: ScanStream) -> ScanStream:
@@ -313,6 +332,8 @@ class Settings:
     scans: int | None = None
     extra: tuple[str, ...] = field(default_factory=tuple)
     """Further ``davinci map`` options (a change being evaluated)."""
+    exact_odometry: bool = False
+    """Run every case with_exact_odometry instead of its faulty odometry."""
 
 
 def run_project(data: CaseData, seed: int, out: Path, settings: Settings) -> Score:
@@ -400,7 +421,8 @@ def run_suite(cases: Sequence[str], seeds: Sequence[int], settings: Settings) ->
     # Seed by seed, so that a run cut short still has every case at the first seeds.
     plan = [(name, seed) for seed in seeds for name in cases]
     for name, seed in tqdm(plan, desc="suite", unit="run"):
-        results.append(run_one(CASES[name], seed, settings))
+        case = with_exact_odometry(CASES[name]) if settings.exact_odometry else CASES[name]
+        results.append(run_one(case, seed, settings))
         tqdm.write(run_row(results[-1]))
         (settings.out / "results.json").write_text(
             json.dumps([_as_dict(result) for result in results], indent=1, default=str)
@@ -613,6 +635,12 @@ def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
         action="store_true",
         help="run GMapping even when cached (time ratios measured in this run)",
     )
+    parser.add_argument(
+        "--exact-odometry",
+        action="store_true",
+        help="odometry that is the ground truth itself (no faults, no noise): how close either "
+        "system comes to a case's truth from a perfect prior",
+    )
     parser.add_argument("--out", type=Path, default=DEFAULT_OUT, help="maps, PNGs, results.json")
     parser.add_argument("--cache", type=Path, default=DEFAULT_CACHE, help="logs, GMapping results")
     parser.add_argument(
@@ -644,6 +672,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         gmapping="off" if args.no_gmapping else "fresh" if args.fresh_gmapping else "cached",
         scans=args.scans,
         extra=tuple(args.map_args.split()),
+        exact_odometry=args.exact_odometry,
     )
     seeds = [int(seed) for seed in args.seeds.split(",")]
     if args.from_results:
