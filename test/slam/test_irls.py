@@ -166,6 +166,7 @@ def matched(room, start, irls_halvings, irls_iterations):
         6,  # never sparse
         irls_halvings,
         irls_iterations,
+        np.zeros(2),  # no motion prior
     )
     return poses[0], scores[0]
 
@@ -176,13 +177,13 @@ def test_irls_halvings_replace_the_last_halvings_of_the_climb(room):
     for start in ROBOT_POSE + rng.normal(0.0, [0.05, 0.05, 0.03], (6, 3)):
         climb = (table, tiles, lattice, start, LASER_OFFSET, hits, directions, PARAMS, STEPS)
         # Off: the hill climb of all five halvings to the bit, whatever the iterations.
-        full_pose, full_score, _ = hill_climb(*climb, 5)
+        full_pose, full_score, _ = hill_climb(*climb, 5, np.zeros(2))
         for iterations in (1, 5):
             pose, score = matched(room, start, 0, iterations)
             np.testing.assert_array_equal(pose, full_pose)
             assert score == full_score
         # On: the climb's three halvings, then IRLS from there.
-        short_pose, short_score, _ = hill_climb(*climb, 3)
+        short_pose, short_score, _ = hill_climb(*climb, 3, np.zeros(2))
         pose, score = matched(room, start, 2, 5)
         expected_pose, expected_score = refine(room, short_pose, 5)
         np.testing.assert_array_equal(pose, expected_pose)

@@ -19,6 +19,7 @@ from davinci.slam.likelihood_field import (
     scan_frame,
     usable_beams,
 )
+from davinci.slam.motion import motion_prior_weights
 from davinci.slam.raycast import laser_poses_of
 from davinci.slam.scan_matcher import _lowest_first, match_particles
 
@@ -27,6 +28,9 @@ PARAMS = np.array([KERNEL, OCCUPIED_ABOVE, SIGMA, 0.075, -0.5])
 STEPS = np.array([0.05, 0.05])
 REFINEMENTS = 5
 NEVER_SPARSE = REFINEMENTS + 1
+NO_PRIOR = np.zeros(2)
+PRIOR = motion_prior_weights((0.1, 0.3, -0.05), (0.01, 0.0025, 0.0025, 0.01), 1.0)
+"""The default gain's motion prior for a 0.3 m step with a slight turn."""
 
 
 @pytest.fixture(scope="module")
@@ -132,22 +136,31 @@ def every_second_beam(intel):
     return table, tiles, lattice, pose, *sparse
 
 
-def climb_scoring_every_candidate(intel, start, revisits, sparse_from=NEVER_SPARSE):
+def climb_scoring_every_candidate(intel, start, revisits, sparse_from=NEVER_SPARSE, prior=NO_PRIOR):
     """GMapping's optimize as the scan matcher runs it, every candidate scored in full, from
-    step halving ``sparse_from`` on with every second beam; ``revisits`` counts the candidates
-    the climb had scored before, to the bit."""
+    step halving ``sparse_from`` on with every second beam, each candidate's score less the
+    motion prior's penalty w_xy |dxy|^2 + w_theta dtheta^2 from ``start`` (``prior`` = (w_xy,
+    w_theta)); ``revisits`` counts the candidates the climb had scored before, to the bit.
+    Returns (pose, score there)."""
+
+    def objective(pose, score):
+        dx, dy, dtheta = pose - start
+        return score - (prior[0] * (dx * dx + dy * dy) + prior[1] * dtheta * dtheta)
+
     current, current_score = start.copy(), full_score(intel, start)
+    current_objective = current_score
     scored = {tuple(current)}
     linear, angular = STEPS
-    best_score, refinement, came_back = -1.0, 0, -1
-    while current_score > best_score or refinement < REFINEMENTS:
-        if best_score >= current_score:
+    best_objective, refinement, came_back = -math.inf, 0, -1
+    while current_objective > best_objective or refinement < REFINEMENTS:
+        if best_objective >= current_objective:
             refinement += 1
             linear, angular = linear * 0.5, angular * 0.5
             if refinement == sparse_from:
                 intel = every_second_beam(intel)
                 current_score, scored = full_score(intel, current), {tuple(current)}
-        best_score, best_candidate, taken = current_score, current.copy(), -1
+                current_objective = objective(current, current_score)
+        best_objective, best_candidate, taken = current_objective, current.copy(), -1
         for move in range(6):
             if move == came_back:
                 continue
@@ -158,20 +171,21 @@ def climb_scoring_every_candidate(intel, start, revisits, sparse_from=NEVER_SPAR
             revisits[0] += tuple(candidate) in scored
             scored.add(tuple(candidate))
             score = full_score(intel, candidate)
-            if score > current_score:
+            if objective(candidate, score) > current_objective:
                 current_score, best_candidate, taken = score, candidate, move
+                current_objective = objective(candidate, score)
         current = best_candidate
         came_back = taken ^ 1 if taken >= 0 else -1
     return current, current_score
 
 
-def climb(intel, start, sparse_from):
+def climb(intel, start, sparse_from, prior=NO_PRIOR):
     """The scan matcher's climb from ``start`` (match_particles on one particle): (matched
     pose, score)."""
-    return climb_and_weigh(intel, start, sparse_from)[:2]
+    return climb_and_weigh(intel, start, sparse_from, prior)[:2]
 
 
-def climb_and_weigh(intel, start, sparse_from):
+def climb_and_weigh(intel, start, sparse_from, prior=NO_PRIOR):
     """match_particles on one particle: (matched pose, score, log-likelihood)."""
     table, tiles, lattice, _, hits, directions = intel
     matched, scores, log_likelihoods = match_particles(
@@ -188,17 +202,23 @@ def climb_and_weigh(intel, start, sparse_from):
         sparse_from,
         0,
         1,
+        prior,
     )
     return matched[0], scores[0], log_likelihoods[0]
 
 
-def test_the_hill_climb_ends_where_scoring_every_candidate_in_full_does(intel):
+@pytest.mark.parametrize("prior", [NO_PRIOR, PRIOR], ids=["score alone", "motion prior"])
+def test_the_hill_climb_ends_where_scoring_every_candidate_in_full_does(intel, prior):
+    """Also with the motion prior: a candidate is given up only when its score cannot beat the
+    best objective plus its penalty."""
     pose = intel[3]
     rng = np.random.default_rng(2)
     moved, revisits = 0, [0]
     for start in pose + rng.normal(0.0, [0.08, 0.08, 0.04], (12, 3)):
-        matched, score = climb(intel, start, NEVER_SPARSE)
-        expected, expected_score = climb_scoring_every_candidate(intel, start, revisits)
+        matched, score = climb(intel, start, NEVER_SPARSE, prior)
+        expected, expected_score = climb_scoring_every_candidate(
+            intel, start, revisits, prior=prior
+        )
         np.testing.assert_array_equal(matched, expected)
         assert score == expected_score
         moved += int(np.hypot(*(matched[:2] - start[:2])) > 0.02)

@@ -7,6 +7,7 @@ from slam_room import ANGLES, RESOLUTION, room_map, room_ranges, scan_into
 from davinci.slam.correlation import map_correlation
 from davinci.slam.grid import GridGeometry
 from davinci.slam.likelihood_field import likelihood_field_score, usable_beams
+from davinci.slam.motion import motion_prior_weights
 from davinci.slam.raycast import ray_buffer
 from davinci.slam.scan_matcher import hill_climb
 from davinci.slam.tiles import ParticleMaps
@@ -14,6 +15,8 @@ from davinci.slam.tiles import ParticleMaps
 TRUE_POSE = np.array([3.1, 2.2, 0.3])
 PARAMS = np.array([1, 0, 0.05, 0.075, -0.5])  # kernel, occupied above, sigma, lsigma, null
 OFFSETS = [(0.06, 0.0, 0.0), (0.0, -0.06, 0.0), (0.0, 0.0, 0.03), (0.05, 0.04, -0.03)]
+NO_PRIOR = np.zeros(2)
+ALPHAS = (0.01, 0.0025, 0.0025, 0.01)
 
 
 @pytest.fixture(scope="module")
@@ -78,6 +81,7 @@ def test_hill_climbing_recovers_the_true_pose_from_an_odometry_error(room):
             PARAMS,
             np.array([0.05, 0.05]),
             5,
+            NO_PRIOR,
         )
         assert np.hypot(*(matched[:2] - TRUE_POSE[:2])) < 0.015
         assert abs(matched[2] - TRUE_POSE[2]) < 0.005
@@ -117,11 +121,59 @@ def test_noisy_walls_do_not_pull_the_match_towards_the_robot():
             np.array([1, 0, 0.005, 0.075, -0.5]),
             np.array([0.05, 0.05]),
             5,
+            NO_PRIOR,
         )
         errors.append(matched - pose)
     bias = np.mean(errors, axis=0)
     assert abs(bias[0]) < 0.003  # free cell sqrt(2) cells back: -0.011 m
     assert abs(bias[1]) < 0.003
+
+
+def corridor_ranges(pose: np.ndarray) -> np.ndarray:
+    """Exact ranges from ``pose`` to the walls y = 0 and y = 2 of an endless corridor (80 m,
+    no return, where a beam runs on past the 30 m cap)."""
+    sine = np.sin(pose[2] + ANGLES)
+    with np.errstate(divide="ignore"):
+        ranges = np.abs(np.where(sine > 0, 2.0 - pose[1], pose[1]) / sine)
+    return np.where(ranges > 30.0, 80.0, ranges)
+
+
+def test_the_motion_prior_holds_a_particle_where_the_scan_cannot_see():
+    """Along a bare corridor the walls' mean hits are points a cell apart, so the score pulls a
+    scan along the walls to where the last scans' endpoints lay; the climb alone followed that
+    pull 2-14 cm from the motion sample. Weighed against the motion prior it stays near the
+    sample along the corridor and still finds the walls across it."""
+    rng = np.random.default_rng(0)
+    geometry = GridGeometry(-20.0, -1.0, RESOLUTION, 800, 80)
+    maps = ParticleMaps.empty(1, geometry)
+    for x in np.arange(-2.0, 2.01, 0.2):
+        pose = np.array([x, 1.0, 0.0])
+        ranges = corridor_ranges(pose) + rng.normal(0.0, 0.01, ANGLES.size)
+        scan_into(maps, geometry, pose, ranges, ANGLES, no_return_range=5.0)
+    prior = motion_prior_weights((0.0, 0.2, 0.0), ALPHAS, 1.0)
+    along = {"prior": [], "none": []}
+    for x in (0.1, 0.5):
+        truth = np.array([x, 1.0, 0.0])
+        hits, directions = usable_beams(corridor_ranges(truth), ANGLES, 80.0, 30.0, 0)
+        for start in truth + np.array([[0.04, 0.03, 0.0], [-0.04, -0.03, 0.02], [0.0, 0.0, 0.0]]):
+            for name, weights in (("prior", prior), ("none", NO_PRIOR)):
+                matched, _, _ = hill_climb(
+                    maps.tables[0],
+                    maps.tiles,
+                    np.array(geometry.to_list()),
+                    start.copy(),
+                    np.zeros(3),
+                    hits,
+                    directions,
+                    np.array([1, 0, 0.005, 0.075, -0.5]),
+                    np.array([0.05, 0.05]),
+                    5,
+                    weights,
+                )
+                along[name].append(abs(matched[0] - start[0]))
+                assert abs(matched[1] - truth[1]) < 0.02 and abs(matched[2]) < 0.01
+    assert max(along["prior"]) < 0.05 and max(along["none"]) > 0.1
+    assert np.mean(along["prior"]) < 0.5 * np.mean(along["none"])
 
 
 def test_map_correlation_peaks_at_the_true_pose_and_is_a_correlation(room):

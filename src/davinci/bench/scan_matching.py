@@ -21,7 +21,7 @@ from davinci.io import open_scan_stream
 from davinci.slam.config import SlamConfig
 from davinci.slam.island import Island, IslandFilter
 from davinci.slam.likelihood_field import usable_beams
-from davinci.slam.motion import odometry_deltas
+from davinci.slam.motion import motion_prior_weights, odometry_deltas
 from davinci.slam.scan_matcher import match_particles, weigh_particles
 from davinci.slam.tiles import HIGH_WATER
 
@@ -46,7 +46,7 @@ def kept_states(particles: int = PARTICLES, states_at: tuple[int, ...] = STATES_
             scan = scans[index + 1]
             # The start poses as the next process() would draw them (on a copy of its rng).
             odometry = odometry_deltas(island.last_odom, scan.odom_pose)
-            _, starts = mapper.sample_motion(odometry, copy.deepcopy(mapper.rng))
+            applied, starts = mapper.sample_motion(odometry, copy.deepcopy(mapper.rng))
             hits, directions = usable_beams(
                 scan.ranges, scan.angles, scans.max_range, config.range_cap, config.beam_skip
             )
@@ -65,6 +65,7 @@ def kept_states(particles: int = PARTICLES, states_at: tuple[int, ...] = STATES_
                     config.sparse_from,
                     config.irls_halvings,
                     config.irls_iterations,
+                    motion_prior_weights(applied, mapper.motion_alphas, config.motion_prior_gain),
                 )
             )
     return states

@@ -110,6 +110,17 @@ class SlamConfig:
     beam_skip: int = 0
     """Beams skipped between two scored while hill climbing (GMapping's lskip); weights always
     use every beam. 1 cuts CPU time by a third at some accuracy (docs/slam.md)."""
+    motion_prior_gain: float = 1.0
+    """How much the scan matcher's climb weighs the motion model against the match score: it
+    maximises score - gain * (the Gaussian motion prior's negative log density around the
+    particle's motion sample; motion.motion_prior_weights), the product of the two that the
+    improved proposal is (Grisetti et al. 2007, Sec. IV). Near its peak the score falls like a
+    log-likelihood of beams with 5 cm noise (exp(-d^2 / sigma) ~ 1 - d^2 / sigma, sigma 0.005
+    m^2), so 1 weighs the two as Bayes would were the beams independent. Where the scan sees the
+    motion, the beams outweigh the prior; along a bare corridor, where the score is flat but for
+    the grazing beams' pull back towards the last scans' hits, the prior holds the particle to
+    its odometry. 0 (the climb alone, as GMapping) shrank the suite's corridor by up to 2 % even
+    with perfect odometry (docs/slam.md, "The motion prior in the climb")."""
     proposal_sigma_xy: float = 0.0
     proposal_sigma_theta: float = 0.0
     """Gaussian spread sampled around the matched pose (0: the match itself, as GMapping)."""

@@ -20,7 +20,12 @@ from davinci.slam.config import SlamConfig
 from davinci.slam.correlation import map_correlation
 from davinci.slam.grid import TILE, GridGeometry, to_fixed_log_odds
 from davinci.slam.likelihood_field import usable_beams
-from davinci.slam.motion import odometry_deltas, sample_motion_model_odometry, wrap_angle
+from davinci.slam.motion import (
+    motion_prior_weights,
+    odometry_deltas,
+    sample_motion_model_odometry,
+    wrap_angle,
+)
 from davinci.slam.occupancy import ScanUpdate, integrate_scans_with, tiles_a_beam_crosses
 from davinci.slam.odometry_calibration import OdometryCalibration, particle_increments
 from davinci.slam.paths import ParticlePaths
@@ -138,7 +143,7 @@ class IslandFilter:
             before = island.poses
             applied, island.poses = self.sample_motion(odometry, self.rng)
             sampled = island.poses.copy()
-            log_likelihoods = self._propose_and_weigh(scan)
+            log_likelihoods = self._propose_and_weigh(scan, applied)
             island.log_weights += log_likelihoods
             island.accumulated += log_likelihoods
             if self.calibrating:
@@ -200,8 +205,9 @@ class IslandFilter:
             island.geometry = seed.grown_to_cover(self._scan_extent(self._scan_update(scan))[2])
         island.maps = ParticleMaps.empty(len(island), island.geometry)
 
-    def _propose_and_weigh(self, scan: Scan) -> np.ndarray:
-        """Move the particles to their proposal poses; return the scan's log-likelihood for each."""
+    def _propose_and_weigh(self, scan: Scan, applied: tuple[float, float, float]) -> np.ndarray:
+        """Move the particles to their proposal poses (``applied``: the odometry deltas the
+        motion model sampled them with); return the scan's log-likelihood for each."""
         config = self.config
         if config.mode == "faithful":
             return self._correlation_log_likelihoods(scan)
@@ -209,13 +215,20 @@ class IslandFilter:
             scan.ranges, scan.angles, self.max_range, config.range_cap, 0
         )
         if config.scan_matching:
-            log_likelihoods = self._match(scan, hits, directions)
+            log_likelihoods = self._match(scan, hits, directions, applied)
             if log_likelihoods is not None:
                 return log_likelihoods
         return self._over_particles(weigh_particles, hits, directions, self.match_params)
 
-    def _match(self, scan: Scan, hits: np.ndarray, directions: np.ndarray) -> np.ndarray | None:
-        """Move each particle to its scan-matched pose (the proposal's mode); a particle whose
+    def _match(
+        self,
+        scan: Scan,
+        hits: np.ndarray,
+        directions: np.ndarray,
+        applied: tuple[float, float, float],
+    ) -> np.ndarray | None:
+        """Move each particle to its scan-matched pose (the proposal's mode, its motion prior
+        from the ``applied`` odometry deltas and the motion model's noise); a particle whose
         scan matches nothing (GMapping's minimumScore 0) keeps its motion sample. ``hits``,
         ``directions``: the scan's usable beams, all of them (usable_beams' skip 0). Returns
         the scan's log-likelihood at the poses left, which the matcher found on the way, or
@@ -236,6 +249,7 @@ class IslandFilter:
             config.sparse_from,
             config.irls_halvings,
             config.irls_iterations,
+            motion_prior_weights(applied, self.motion_alphas, config.motion_prior_gain),
         )
         # match_particles leaves a particle that matched nothing at its motion sample.
         spread = config.proposal_sigma_xy > 0 or config.proposal_sigma_theta > 0

@@ -32,6 +32,38 @@ def odometry_deltas(previous: np.ndarray, current: np.ndarray) -> tuple[float, f
     return rot1, trans, rot2
 
 
+def motion_variances(
+    deltas: tuple[float, float, float], alphas: tuple[float, float, float, float]
+) -> tuple[float, float, float]:
+    """Variances of delta_rot1, delta_trans and delta_rot2 (Probabilistic Robotics Table 5.6,
+    lines 5-7: what sample(b^2) is given)."""
+    rot1, trans, rot2 = deltas
+    a1, a2, a3, a4 = alphas
+    return (
+        a1 * rot1**2 + a2 * trans**2,
+        a3 * trans**2 + a4 * (rot1**2 + rot2**2),
+        a1 * rot2**2 + a2 * trans**2,
+    )
+
+
+PRIOR_FLOOR_XY = 0.01
+PRIOR_FLOOR_THETA = 0.01
+"""Metres and radians added (in quadrature) to the motion prior's spread: a robot standing still
+has no motion noise, but its scan may still correct its pose by a few millimetres."""
+
+
+def motion_prior_weights(
+    deltas: tuple[float, float, float], alphas: tuple[float, float, float, float], gain: float
+) -> np.ndarray:
+    """(w_xy, w_theta): the scan matcher's penalty w_xy |dxy|^2 + w_theta dtheta^2 for moving a
+    particle from its motion sample, ``gain`` times the Gaussian motion prior's negative log
+    density, its variances Table 5.6's (isotropic in x and y: the translation's variance)."""
+    rot1_variance, trans_variance, rot2_variance = motion_variances(deltas, alphas)
+    xy = trans_variance + PRIOR_FLOOR_XY**2
+    theta = rot1_variance + rot2_variance + PRIOR_FLOOR_THETA**2
+    return np.array([gain / (2.0 * xy), gain / (2.0 * theta)])
+
+
 def sample_motion_model_odometry(
     deltas: tuple[float, float, float],
     poses: np.ndarray,
@@ -46,12 +78,12 @@ def sample_motion_model_odometry(
     factors alpha1..alpha4 of the table: sample(b^2) draws from N(0, b^2).
     """
     rot1, trans, rot2 = deltas
-    a1, a2, a3, a4 = alphas
+    rot1_variance, trans_variance, rot2_variance = motion_variances(deltas, alphas)
     count = len(poses)
     noise = rng.standard_normal((count, 3))
-    rot1_hat = rot1 - noise[:, 0] * np.sqrt(a1 * rot1**2 + a2 * trans**2)
-    trans_hat = trans - noise[:, 1] * np.sqrt(a3 * trans**2 + a4 * (rot1**2 + rot2**2))
-    rot2_hat = rot2 - noise[:, 2] * np.sqrt(a1 * rot2**2 + a2 * trans**2)
+    rot1_hat = rot1 - noise[:, 0] * np.sqrt(rot1_variance)
+    trans_hat = trans - noise[:, 1] * np.sqrt(trans_variance)
+    rot2_hat = rot2 - noise[:, 2] * np.sqrt(rot2_variance)
     heading = poses[:, 2] + rot1_hat
     moved = np.empty_like(poses)
     moved[:, 0] = poses[:, 0] + trans_hat * np.cos(heading)

@@ -1,9 +1,11 @@
 """The scan-matching proposal: each particle's scan aligned to its own map (GMapping's optimizer).
 
 From the pose drawn from the motion model, a steepest-ascent hill climb over the six moves
-(+-x, +-y, +-theta) maximises the likelihood field match score; when no move improves, the steps
-are halved, ``refinements`` times (Grisetti et al. 2007, Sec. IV; GMapping lstep/astep/iterations).
-The matched pose is the mode of the improved proposal p(x_t | m, z_t, x_{t-1}, u_t).
+(+-x, +-y, +-theta) maximises the likelihood field match score less the motion prior's penalty
+for leaving that pose; when no move improves, the steps are halved, ``refinements`` times
+(Grisetti et al. 2007, Sec. IV; GMapping lstep/astep/iterations). The matched pose is the mode of
+the improved proposal p(x_t | m, z_t, x_{t-1}, u_t), proportional to p(z_t | m, x_t) p(x_t |
+x_{t-1}, u_t): the prior keeps a particle where its scan cannot tell (along a bare corridor).
 The score is the likelihood field's (davinci.slam.likelihood_field): per beam, the nearest
 obstacle seen from free space, measured to its mean hit. Optionally the last halvings are
 replaced by a few iteratively reweighted least-squares steps on the same score (irls_refine).
@@ -104,18 +106,26 @@ def _scored_before(pose, scored, count):
 
 
 @njit(cache=True)
+def _prior_penalty(pose, start, prior):
+    """``prior`` = (w_xy, w_theta) of motion.motion_prior_weights: the penalty for ``pose``."""
+    dx, dy, dtheta = pose[0] - start[0], pose[1] - start[1], pose[2] - start[2]
+    return prior[0] * (dx * dx + dy * dy) + prior[1] * dtheta * dtheta
+
+
+@njit(cache=True)
 def hill_climb(
-    table, tiles, lattice, start, laser_offset, hits, directions, params, steps, refinements
+    table, tiles, lattice, start, laser_offset, hits, directions, params, steps, refinements, prior
 ):
     """Best pose found from ``start``, its match score and the scan's log-likelihood there
-    (likelihood_field_score's two, to the bit; Grisetti's ScanMatcher::optimize).
+    (likelihood_field_score's two, to the bit; Grisetti's ScanMatcher::optimize). The climb
+    maximises the score less _prior_penalty (``prior`` zeros: the score alone).
 
-    A candidate is scored against the best score so far, and given up as soon as it cannot beat
-    it, its beams scored in ascending order of their terms at the pose it is a step from. A
-    candidate the climb has scored before (two moves across an earlier one lead back to a pose
-    of the earlier round) is not scored again: it scored at most the best of its time, and the
-    climb's best only grows. The same climb to the bit as scoring every candidate in full
-    (test_match_score).
+    A candidate is scored against the best objective so far plus its own penalty, and given up as
+    soon as its score cannot beat that, its beams scored in ascending order of their terms at
+    the pose it is a step from. A candidate the climb has scored before (two moves across an
+    earlier one lead back to a pose of the earlier round) is not scored again: its objective was
+    at most the best of its time, and the climb's best only grows. The same climb to the bit as
+    scoring every candidate in full (test_match_score).
     """
     laser = np.empty(3)
     beams = hits.shape[0]
@@ -144,17 +154,18 @@ def hill_climb(
     scored[0] = current
     scored_count = 1
     linear, angular = steps[0], steps[1]
-    best_score = -1.0
+    # The climb's objective: score - penalty (0 at the start); the score is what it returns.
+    current_objective, best_objective = current_score, -math.inf
     refinement = 0
     candidate = np.empty(3)
     best_candidate = current.copy()
     came_back = -1  # the move undoing the last one: it leads to the pose just left, scored lower
-    while current_score > best_score or refinement < refinements:
-        if best_score >= current_score:
+    while current_objective > best_objective or refinement < refinements:
+        if best_objective >= current_objective:
             refinement += 1
             linear *= 0.5
             angular *= 0.5
-        best_score = current_score
+        best_objective = current_objective
         best_candidate[:] = current
         taken = -1
         for move in range(6):
@@ -168,6 +179,7 @@ def hill_climb(
             if scored_count < SCORED_POSES:
                 scored[scored_count] = candidate
                 scored_count += 1
+            penalty = _prior_penalty(candidate, start, prior)
             score = _match_score(
                 table,
                 tiles,
@@ -178,13 +190,13 @@ def hill_climb(
                 directions,
                 params,
                 laser,
-                current_score,  # a candidate that cannot beat it is given up part-way
+                current_objective + penalty,  # a score that cannot beat it is given up part-way
                 order,
                 terms,
                 squares,
             )
-            if score > current_score:
-                current_score = score
+            if score - penalty > current_objective:
+                current_objective, current_score = score - penalty, score
                 best_candidate[:] = candidate
                 best_terms, terms = terms, best_terms
                 best_squares, squares = squares, best_squares
@@ -213,25 +225,27 @@ def match_particles(
     sparse_from,
     irls_halvings,
     irls_iterations,
+    prior,
 ):
-    """Hill-climb every particle against its own map; returns (matched poses, match scores,
-    the scan's log-likelihood on ``hits`` at the matched poses).
+    """Hill-climb every particle against its own map, ``prior`` the motion prior's weights
+    (hill_climb); returns (matched poses, match scores, the scan's log-likelihood on ``hits`` at
+    the matched poses).
 
     A particle whose scan matches nothing (score 0: GMapping's minimumScore) keeps its pose from
     ``poses``. From step halving ``sparse_from`` on (> ``refinements``: never) the climbs score
     every second beam: climbs on all beams up to the halving before, then on every second beam
     from their poses with the steps of halving ``sparse_from``, which is the same as switching
-    the beams there (the pose scored again on them, the poses scored before forgotten); the
-    scores are then on those beams. With ``irls_halvings`` > 0 the climbs stop that many
-    halvings short of ``refinements`` and irls_refine takes up to ``irls_iterations`` steps from
-    their poses (SlamConfig keeps the two options apart). The plain climb's log-likelihoods are
-    its own terms at the pose it ends on; after sparse halvings or IRLS steps the poses are
-    weighed again on all of ``hits``.
+    the beams there (the pose scored again on them, the poses scored before forgotten, the
+    motion prior's penalty from there); the scores are then on those beams. With
+    ``irls_halvings`` > 0 the climbs stop that many halvings short of ``refinements`` and
+    irls_refine takes up to ``irls_iterations`` steps from their poses (SlamConfig keeps the two
+    options apart). The plain climb's log-likelihoods are its own terms at the pose it ends on;
+    after sparse halvings or IRLS steps the poses are weighed again on all of ``hits``.
     """
     climbed = refinements - irls_halvings
     first = min(sparse_from - 1, climbed)
     matched, scores, log_likelihoods = _climbs(
-        tables, tiles, lattice, poses, laser_offset, hits, directions, params, steps, first
+        tables, tiles, lattice, poses, laser_offset, hits, directions, params, steps, first, prior
     )
     if sparse_from <= climbed:
         sparse_hits = np.ascontiguousarray(hits[::2])
@@ -249,6 +263,7 @@ def match_particles(
             params,
             steps,
             rest,
+            prior,
         )
     if irls_halvings > 0:
         for particle in range(matched.shape[0]):
@@ -275,7 +290,7 @@ def match_particles(
 
 @njit(cache=True, nogil=True)
 def _climbs(
-    tables, tiles, lattice, poses, laser_offset, hits, directions, params, steps, refinements
+    tables, tiles, lattice, poses, laser_offset, hits, directions, params, steps, refinements, prior
 ):
     """hill_climb from each of ``poses`` on its own map: (matched poses, match scores,
     log-likelihoods there)."""
@@ -294,6 +309,7 @@ def _climbs(
             params,
             steps,
             refinements,
+            prior,
         )
     return matched, scores, log_likelihoods
 
