@@ -17,6 +17,7 @@ PARAMS = np.array([1, 0, 0.05, 0.075, -0.5])  # kernel, occupied above, sigma, l
 OFFSETS = [(0.06, 0.0, 0.0), (0.0, -0.06, 0.0), (0.0, 0.0, 0.03), (0.05, 0.04, -0.03)]
 NO_PRIOR = np.zeros(2)
 ALPHAS = (0.01, 0.0025, 0.0025, 0.01)
+SHARP = np.array([1, 0, 0.005, 0.075, -0.5])  # the default matcher's sigma, 0.005 m^2
 
 
 @pytest.fixture(scope="module")
@@ -88,6 +89,23 @@ def test_hill_climbing_recovers_the_true_pose_from_an_odometry_error(room):
         assert score > 0
 
 
+def climb(maps, geometry, start, hits, directions, prior=NO_PRIOR):
+    """The pose hill_climb matches a laser at ``start`` to on map 0, with SHARP's score."""
+    return hill_climb(
+        maps.tables[0],
+        maps.tiles,
+        np.array(geometry.to_list()),
+        start.copy(),
+        np.zeros(3),
+        hits,
+        directions,
+        SHARP,
+        np.array([0.05, 0.05]),
+        5,
+        prior,
+    )[0]
+
+
 def test_noisy_walls_do_not_pull_the_match_towards_the_robot():
     """A laser with 2 cm range noise drives along the room facing its far wall; matched from
     their true poses, its scans must come out where they were taken. Noise makes walls thick
@@ -110,20 +128,7 @@ def test_noisy_walls_do_not_pull_the_match_towards_the_robot():
     for pose in poses[::3]:
         ranges = room_ranges(pose) + rng.normal(0, 0.02, ANGLES.size)
         hits, directions = usable_beams(ranges, ANGLES, 80.0, 30.0, 0)
-        matched, _, _ = hill_climb(
-            maps.tables[0],
-            maps.tiles,
-            np.array(geometry.to_list()),
-            pose.copy(),
-            np.zeros(3),
-            hits,
-            directions,
-            np.array([1, 0, 0.005, 0.075, -0.5]),
-            np.array([0.05, 0.05]),
-            5,
-            NO_PRIOR,
-        )
-        errors.append(matched - pose)
+        errors.append(climb(maps, geometry, pose, hits, directions) - pose)
     bias = np.mean(errors, axis=0)
     assert abs(bias[0]) < 0.003  # free cell sqrt(2) cells back: -0.011 m
     assert abs(bias[1]) < 0.003
@@ -157,19 +162,7 @@ def test_the_motion_prior_holds_a_particle_where_the_scan_cannot_see():
         hits, directions = usable_beams(corridor_ranges(truth), ANGLES, 80.0, 30.0, 0)
         for start in truth + np.array([[0.04, 0.03, 0.0], [-0.04, -0.03, 0.02], [0.0, 0.0, 0.0]]):
             for name, weights in (("prior", prior), ("none", NO_PRIOR)):
-                matched, _, _ = hill_climb(
-                    maps.tables[0],
-                    maps.tiles,
-                    np.array(geometry.to_list()),
-                    start.copy(),
-                    np.zeros(3),
-                    hits,
-                    directions,
-                    np.array([1, 0, 0.005, 0.075, -0.5]),
-                    np.array([0.05, 0.05]),
-                    5,
-                    weights,
-                )
+                matched = climb(maps, geometry, start, hits, directions, weights)
                 along[name].append(abs(matched[0] - start[0]))
                 assert abs(matched[1] - truth[1]) < 0.02 and abs(matched[2]) < 0.01
     assert max(along["prior"]) < 0.05 and max(along["none"]) > 0.1
