@@ -147,6 +147,8 @@ def test_davinci_map_refuses_a_size_under_a_room_and_says_it_is_in_cells(tmp_pat
         ("--sparse-halvings", "6", "sparse_halvings"),
         ("--irls-halvings", "6", "irls_halvings"),
         ("--irls-iterations", "0", "irls_iterations"),
+        ("--motion-prior-gain", "-1", "motion_prior_gain"),
+        ("--motion-prior-gain", "nan", "motion_prior_gain"),
     ],
 )
 def test_davinci_map_rejects_matcher_options_out_of_range(tmp_path, option, value, named):

@@ -139,6 +139,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "(default %(default)s)",
     )
     parser.add_argument(
+        "--motion-prior-gain",
+        type=float,
+        default=defaults.motion_prior_gain,
+        help="how much the scan matcher weighs the motion model against the scan (0: the scan "
+        "alone, as GMapping; default %(default)s)",
+    )
+    parser.add_argument(
         "--irls-halvings",
         type=int,
         default=defaults.irls_halvings,
@@ -170,6 +177,7 @@ def run(args: argparse.Namespace) -> int:
             sparse_halvings=args.sparse_halvings,
             irls_halvings=args.irls_halvings,
             irls_iterations=args.irls_iterations,
+            motion_prior_gain=args.motion_prior_gain,
             alphas=tuple(args.odometry_noise),
         )
     except ValueError as error:

@@ -163,6 +163,8 @@ class SlamConfig:
             )
         if self.beam_skip < 0:
             raise ValueError(f"beam_skip must be >= 0, got {self.beam_skip}")
+        if not self.motion_prior_gain >= 0:
+            raise ValueError(f"motion_prior_gain must be >= 0, got {self.motion_prior_gain}")
         if not 0 < self.no_return_range <= self.range_cap:
             raise ValueError(
                 f"no_return_range must be in (0, range_cap = {self.range_cap}] m, "
