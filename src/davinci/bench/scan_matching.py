@@ -21,7 +21,7 @@ from davinci.io import open_scan_stream
 from davinci.slam.config import SlamConfig
 from davinci.slam.island import Island, IslandFilter
 from davinci.slam.likelihood_field import usable_beams
-from davinci.slam.motion import motion_prior_weights, odometry_deltas
+from davinci.slam.motion import odometry_deltas
 from davinci.slam.scan_matcher import match_particles, weigh_particles
 from davinci.slam.tiles import HIGH_WATER
 
@@ -65,7 +65,7 @@ def kept_states(particles: int = PARTICLES, states_at: tuple[int, ...] = STATES_
                     config.sparse_from,
                     config.irls_halvings,
                     config.irls_iterations,
-                    motion_prior_weights(applied, mapper.motion_alphas, config.motion_prior_gain),
+                    mapper.motion_prior(applied),
                 )
             )
     return states

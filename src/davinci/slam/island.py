@@ -176,6 +176,11 @@ class IslandFilter:
             return self.island.calibration.noise.alphas(self.config.alphas)
         return self.config.alphas
 
+    def motion_prior(self, applied: tuple[float, float, float]) -> np.ndarray:
+        """The scan matcher's motion prior weights for a step sampled with the ``applied``
+        odometry deltas (motion.motion_prior_weights)."""
+        return motion_prior_weights(applied, self.motion_alphas, self.config.motion_prior_gain)
+
     def _calibrate(
         self,
         odometry: tuple[float, float, float],
@@ -249,7 +254,7 @@ class IslandFilter:
             config.sparse_from,
             config.irls_halvings,
             config.irls_iterations,
-            motion_prior_weights(applied, self.motion_alphas, config.motion_prior_gain),
+            self.motion_prior(applied),
         )
         # match_particles leaves a particle that matched nothing at its motion sample.
         spread = config.proposal_sigma_xy > 0 or config.proposal_sigma_theta > 0
