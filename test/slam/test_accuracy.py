@@ -3,8 +3,8 @@
 Intel at 0.05 m (GMapping's resolution), 30 particles, rbpf, every scan: the Kümmerle relations
 and ATE against intel-reference.txt. Issue target: <= 0.035 m, <= 0.6 deg, ATE <= 0.12 m (GMapping
 0.027-0.033 m, 0.50-0.58 deg, ATE 0.07-0.11 m). Measured with the defaults (one island of 30),
-seeds 0-3: 0.018-0.023 m, 0.37-0.40 deg, ATE 0.058-0.068 m (before the free-cell test moved to
-2.5 cells: 0.020-0.021 m, 0.38-0.44 deg, ATE 0.066-0.091 m; docs/slam.md).
+seeds 0-3: 0.018 m, 0.34-0.39 deg, ATE 0.055-0.068 m (with the free-cell test 2.5 cells back
+instead of 3.5: 0.018-0.020 m, 0.35-0.39 deg, ATE 0.054-0.079 m; docs/slam.md).
 
 Simulator: each world's loop with strong odometry drift (10-18 m at the end), ATE against the
 simulator's ground truth at 0.05 m: corridor loop 0.027 m, office 0.064 m, warehouse 0.023 m

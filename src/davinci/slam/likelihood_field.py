@@ -27,16 +27,19 @@ from davinci.slam.grid import HIT_COUNT, HIT_OFFSET_SCALE, HIT_X, HIT_Y, LOG_ODD
 from davinci.slam.raycast import beam_returns
 from davinci.slam.tiles import cell_start
 
-FREE_STEP_CELLS = 2.5
+FREE_STEP_CELLS = 3.5
 """How far before the endpoint (in cells) the "beam came through free space" cell is looked at.
 Range noise makes a wall thick towards the robot: a cell in front of it is occupied once one
 visit in ten is a short reading (log-odds hit 0.9, miss -0.1). GMapping's sqrt(2) cells looks at
 that layer, so only the layer nearest the robot counted, whose mean hit is short of the wall:
 matched at their true poses, scans came out 4-11 mm behind (room of 2 cm noise, office, fr079),
-and the suite's maps 0.4-1.1 % too small (docs/slam.md, "Why the maps came out small"). 2.5
-cells looks past that layer, so both layers count and the nearer mean wins; no test at all
-(Table 6.3 as printed) lets beams that graze a featureless corridor's walls match the last
-scans' own hits, which pull every match back towards the previous pose."""
+and the suite's maps 0.4-1.1 % too small (docs/slam.md, "Why the maps came out small"). 3.5
+cells looks past that layer, so the layers behind it count too and the nearest mean wins. A
+longer look-back also lets beams that graze a bare wall match the last scans' own hits, which
+pull the match back along the wall; since the scan matcher weighs the motion prior, that pull
+no longer sets the corridor's error, and 3.5 cells beat 2.5 on the suite (docs/slam.md, "The
+look-back again, with the motion prior"). 4.5 cells reaches through thin walls: the office's map
+comes out up to 0.45 % too large."""
 GIVE_UP_SLACK = 1e-9
 """Per beam: how far below ``to_beat`` a score's bound must be before match_score gives
 up, so that floating-point rounding can never make it give up a score that would have won."""
